@@ -1,0 +1,1 @@
+//! Comparison of two results directories (filled in by the compare work).

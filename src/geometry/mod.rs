@@ -1,0 +1,1 @@
+//! Geometry kernels (filled in next).

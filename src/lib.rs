@@ -1,0 +1,15 @@
+//! twophase: the two-phase pore-scale finite-volume method (2PFV) for quasi-static primary
+//! drainage in sphere packings, with a `yade` fidelity profile that reproduces Yade 2023.02a's
+//! `TwoPhaseFlowEngine` pore by pore and an `exact` profile that does the method right.
+//!
+//! The pipeline runs one way: packing → triangulation → network → drainage → forces → DEM →
+//! output; `compare` puts two results directories side by side.
+
+pub mod compare;
+pub mod geometry;
+pub mod network;
+pub mod output;
+pub mod packing;
+pub mod profile;
+pub mod triangulation;
+pub mod walls;

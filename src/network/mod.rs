@@ -1,0 +1,1 @@
+//! Pore network (filled in next).
