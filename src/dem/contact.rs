@@ -1,0 +1,445 @@
+//! One contact: its geometry (Yade's `ScGeom`, as `Ig2_Sphere_Sphere_ScGeom` and
+//! `Ig2_Box_Sphere_ScGeom` fill it) and the linear elastic–plastic law
+//! `Law2_ScGeom_FrictPhys_CundallStrack`.
+//!
+//! Pure functions on one contact's state and the two bodies' kinematics; they know nothing of
+//! the neighbour lists or the integrator.
+//!
+//! Conventions (Yade's): body 1 is the lower sphere id, or the wall in a sphere–wall contact;
+//! the normal points from body 1 to body 2; the penetration depth is positive when the bodies
+//! overlap; the returned force is the force **on body 1** (body 2 gets its opposite).
+
+use super::material::ContactPhysics;
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// The persistent state of a contact between two bodies.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactState {
+    /// True while the contact exists (created when the bodies touch, erased when they separate).
+    pub active: bool,
+    /// Stiffnesses and friction, fixed at creation.
+    pub phys: ContactPhysics,
+    /// Unit normal, body 1 → body 2, from the last step.
+    pub normal: V3,
+    /// Penetration depth of the last step (> 0 when overlapping).
+    pub penetration: f64,
+    /// Normal force `kn · max(un, 0) · n` of the last step (Yade's `normalForce`).
+    pub normal_force: V3,
+    /// Incremental shear force (Yade's `shearForce`), in the tangent plane.
+    pub shear_force: V3,
+}
+
+/// Kinematics of one body at the current step: velocities are those of the leapfrog half step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Kinematics {
+    pub vel: V3,
+    pub ang_vel: V3,
+}
+
+/// The geometry of a contact at this step, as `ScGeom::precompute` leaves it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScGeom {
+    pub normal: V3,
+    pub penetration: f64,
+    /// `n_old × n_new`: rotates the shear force with the contact plane (zero on a new contact).
+    pub orthonormal_axis: V3,
+    /// `dt · ½ n_old·(ω1 + ω2) · n_old`: twist of the contact about its old normal.
+    pub twist_axis: V3,
+    /// Relative tangential displacement of body 2 w.r.t. body 1 during this step.
+    pub shear_increment: V3,
+    /// Lever arm from body 1's centre to the contact point along `n` (`r1 − un/2`).
+    pub lever1: f64,
+    /// Lever arm from body 2's centre (`r2 − un/2`).
+    pub lever2: f64,
+}
+
+/// Rotation terms of `ScGeom::precompute` from the stored (old) normal to the new one.
+#[inline]
+fn rotation_axes(state: &ContactState, new_normal: &V3, w1: &V3, w2: &V3, dt: f64) -> (V3, V3) {
+    if state.active {
+        let old = &state.normal;
+        let orthonormal = old.cross(new_normal);
+        let angle = dt * 0.5 * old.dot(&(w1 + w2));
+        (orthonormal, old * angle)
+    } else {
+        (V3::zeros(), V3::zeros())
+    }
+}
+
+/// Geometry of a sphere–sphere contact (`Ig2_Sphere_Sphere_ScGeom`, with Yade's default
+/// `avoidGranularRatcheting = true`): the relative velocity scales the translational part by
+/// `α = (r1 + r2)/(r1 + r2 − un)` and takes the rotational part at the full radii.
+///
+/// Returns `None` when an inactive pair does not touch (`(r1 + r2)² < d²`); an active pair always
+/// gets a geometry (the law erases it when `un < 0`).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn sphere_sphere_geometry(
+    state: &ContactState,
+    x1: &V3,
+    r1: f64,
+    k1: &Kinematics,
+    x2: &V3,
+    r2: f64,
+    k2: &Kinematics,
+    dt: f64,
+) -> Option<ScGeom> {
+    let branch = x2 - x1;
+    let dist2 = branch.norm_squared();
+    if !state.active {
+        let reach = r1 + r2;
+        if reach * reach - dist2 < 0.0 {
+            return None;
+        }
+    }
+    let dist = dist2.sqrt();
+    let normal = branch / dist;
+    let penetration = r1 + r2 - dist;
+    let (orthonormal_axis, twist_axis) = rotation_axes(state, &normal, &k1.ang_vel, &k2.ang_vel, dt);
+    let alpha = (r1 + r2) / (r1 + r2 - penetration);
+    let mut rel = (k2.vel - k1.vel) * alpha + k2.ang_vel.cross(&(normal * -r2))
+        - k1.ang_vel.cross(&(normal * r1));
+    rel -= normal * normal.dot(&rel);
+    Some(ScGeom {
+        normal,
+        penetration,
+        orthonormal_axis,
+        twist_axis,
+        shear_increment: rel * dt,
+        lever1: r1 - 0.5 * penetration,
+        lever2: r2 - 0.5 * penetration,
+    })
+}
+
+/// An axis-aligned wall plane: coordinate `position` along `axis`, inward normal `inward · e_axis`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallPlane {
+    pub axis: usize,
+    /// +1 for a min wall, −1 for a max wall.
+    pub inward: f64,
+    pub position: f64,
+    /// Wall velocity along `axis`.
+    pub velocity: f64,
+}
+
+/// Geometry of a wall–sphere contact as `Ig2_Box_Sphere_ScGeom` computes it for a zero-thickness
+/// box whose face covers the sphere's projection: the wall is body 1, the normal is the wall's
+/// inward normal, both reference radii are the sphere radius, and the relative velocity is taken
+/// at the contact point (`avoidGranularRatcheting = false` on this path), the midpoint between
+/// the sphere's projection on the plane and its deepest point.
+///
+/// The wall acts as a half-space: a centre past the plane still gets the inward normal (Yade's
+/// box would flip it; that only happens in a blown-up simulation).
+#[inline]
+pub fn wall_sphere_geometry(
+    state: &ContactState,
+    wall: &WallPlane,
+    x: &V3,
+    r: f64,
+    k: &Kinematics,
+    dt: f64,
+) -> Option<ScGeom> {
+    let distance = wall.inward * (x[wall.axis] - wall.position);
+    let penetration = r - distance;
+    if !state.active && penetration < 0.0 {
+        return None;
+    }
+    let mut normal = V3::zeros();
+    normal[wall.axis] = wall.inward;
+    let (orthonormal_axis, twist_axis) = rotation_axes(state, &normal, &V3::zeros(), &k.ang_vel, dt);
+    // contact point relative to the sphere centre: −(r − un/2)·n
+    let lever = r - 0.5 * penetration;
+    let c2x = normal * -lever;
+    let mut wall_vel = V3::zeros();
+    wall_vel[wall.axis] = wall.velocity;
+    let mut rel = (k.vel + k.ang_vel.cross(&c2x)) - wall_vel;
+    rel -= normal * normal.dot(&rel);
+    Some(ScGeom {
+        normal,
+        penetration,
+        orthonormal_axis,
+        twist_axis,
+        shear_increment: rel * dt,
+        lever1: lever,
+        lever2: lever,
+    })
+}
+
+/// Forces of one step of a contact, with the torques they exert.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactForce {
+    /// Force on body 1 (`−Fn − Fs`); body 2 receives `−force`.
+    pub force: V3,
+    /// Torque on body 1: `(r1 − un/2) n × force`.
+    pub torque1: V3,
+    /// Torque on body 2: `(r2 − un/2) n × force`.
+    pub torque2: V3,
+}
+
+/// `Law2_ScGeom_FrictPhys_CundallStrack` on a geometry: erases the contact when `un < 0`
+/// (returns `None`), else updates the normal force `kn·un·n`, rotates the stored shear force
+/// with the contact (`Fs −= Fs × orthonormal_axis; Fs −= Fs × twist_axis`), adds
+/// `−ks·Δus`, caps it at the Coulomb limit `|Fn| tan φ`, and returns the forces and torques
+/// (Yade's `sphericalBodies` branch: lever arms from the radii).
+///
+/// `new_phys` gives the physics of a contact being created at this step.
+#[inline]
+pub fn cundall_strack(
+    state: &mut ContactState,
+    geom: &ScGeom,
+    new_phys: impl FnOnce() -> ContactPhysics,
+) -> Option<ContactForce> {
+    if geom.penetration < 0.0 {
+        *state = ContactState::default();
+        return None;
+    }
+    if !state.active {
+        state.active = true;
+        state.phys = new_phys();
+        state.shear_force = V3::zeros();
+    }
+    let phys = state.phys;
+    let normal_force = geom.normal * (phys.kn * geom.penetration.max(0.0));
+    let mut shear = state.shear_force;
+    shear -= shear.cross(&geom.orthonormal_axis);
+    shear -= shear.cross(&geom.twist_axis);
+    shear -= geom.shear_increment * phys.ks;
+    let max_fs = normal_force.norm_squared() * phys.tan_phi * phys.tan_phi;
+    let fs2 = shear.norm_squared();
+    if fs2 > max_fs {
+        shear *= max_fs.sqrt() / fs2.sqrt();
+    }
+    state.normal = geom.normal;
+    state.penetration = geom.penetration;
+    state.normal_force = normal_force;
+    state.shear_force = shear;
+    let force = -normal_force - shear;
+    let nxf = geom.normal.cross(&force);
+    Some(ContactForce {
+        force,
+        torque1: nxf * geom.lever1,
+        torque2: nxf * geom.lever2,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn phys() -> ContactPhysics {
+        ContactPhysics {
+            kn: 1e6,
+            ks: 4e5,
+            tan_phi: 0.5,
+        }
+    }
+
+    fn still() -> Kinematics {
+        Kinematics::default()
+    }
+
+    #[test]
+    fn no_geometry_for_separated_new_pair() {
+        let s = ContactState::default();
+        let g = sphere_sphere_geometry(
+            &s,
+            &V3::zeros(),
+            1.0,
+            &still(),
+            &V3::new(2.0001, 0.0, 0.0),
+            1.0,
+            &still(),
+            1e-3,
+        );
+        assert!(g.is_none());
+    }
+
+    #[test]
+    fn normal_force_is_kn_times_overlap() {
+        let mut s = ContactState::default();
+        let g = sphere_sphere_geometry(
+            &s,
+            &V3::zeros(),
+            1.0,
+            &still(),
+            &V3::new(0.0, 1.99, 0.0),
+            1.0,
+            &still(),
+            1e-3,
+        )
+        .unwrap();
+        assert_relative_eq!(g.penetration, 0.01, max_relative = 1e-12);
+        let f = cundall_strack(&mut s, &g, phys).unwrap();
+        // body 1 is pushed away from body 2 (−y)
+        assert_relative_eq!(f.force, V3::new(0.0, -1e4, 0.0), max_relative = 1e-10);
+        assert!(s.active);
+        assert_eq!(f.torque1, V3::zeros());
+    }
+
+    #[test]
+    fn shear_spring_accumulates_then_slides_at_coulomb_limit() {
+        let mut s = ContactState::default();
+        let x1 = V3::zeros();
+        let x2 = V3::new(1.99, 0.0, 0.0);
+        let dt = 1e-3;
+        let v = 0.01; // body 2 slides along +y
+        let k2 = Kinematics {
+            vel: V3::new(0.0, v, 0.0),
+            ang_vel: V3::zeros(),
+        };
+        // first step: the shear force is −ks·Δu on the stored (body-1) convention
+        let g = sphere_sphere_geometry(&s, &x1, 1.0, &still(), &x2, 1.0, &k2, dt).unwrap();
+        let alpha = 2.0 / 1.99;
+        let f = cundall_strack(&mut s, &g, phys).unwrap();
+        assert_relative_eq!(s.shear_force[1], -4e5 * v * alpha * dt, max_relative = 1e-12);
+        // body 1 is dragged along +y by body 2
+        assert!(f.force[1] > 0.0);
+        // torque on body 1 about z: lever (r1 − un/2) along +x times force +y → +z
+        assert_relative_eq!(f.torque1[2], (1.0 - 0.005) * f.force[1], max_relative = 1e-12);
+        // keep sliding: the shear force saturates at tan φ · |Fn|
+        for _ in 0..10_000 {
+            let g = sphere_sphere_geometry(&s, &x1, 1.0, &still(), &x2, 1.0, &k2, dt).unwrap();
+            cundall_strack(&mut s, &g, phys).unwrap();
+        }
+        let fnorm = s.normal_force.norm();
+        assert_relative_eq!(s.shear_force.norm(), 0.5 * fnorm, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn shear_force_rotates_with_the_contact() {
+        // the pair rotates rigidly about z by a small angle per step; the shear force, initially
+        // along y, must follow the contact (no new shear from a rigid rotation).
+        let mut s = ContactState::default();
+        let dt = 1.0;
+        let mut theta: f64 = 0.0;
+        let omega = 1e-4; // rad per step
+        let place = |t: f64| V3::new(1.99 * t.cos(), 1.99 * t.sin(), 0.0);
+        let g = sphere_sphere_geometry(
+            &s,
+            &V3::zeros(),
+            1.0,
+            &still(),
+            &place(theta),
+            1.0,
+            &still(),
+            dt,
+        )
+        .unwrap();
+        cundall_strack(&mut s, &g, phys).unwrap();
+        s.shear_force = V3::new(0.0, 100.0, 0.0);
+        // rigid rotation: both bodies spin at ω, body 2 translates tangentially at ω·d
+        let spin = Kinematics {
+            vel: V3::zeros(),
+            ang_vel: V3::new(0.0, 0.0, omega),
+        };
+        for _ in 0..5000 {
+            theta += omega;
+            let x2 = place(theta);
+            let t = V3::new(-theta.sin(), theta.cos(), 0.0);
+            let k2 = Kinematics {
+                vel: t * (omega * 1.99),
+                ang_vel: V3::new(0.0, 0.0, omega),
+            };
+            let g =
+                sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &spin, &x2, 1.0, &k2, dt).unwrap();
+            cundall_strack(&mut s, &g, phys).unwrap();
+        }
+        let t = V3::new(-theta.sin(), theta.cos(), 0.0);
+        // direction follows the tangent to first order per step (Yade's approximate rotation)
+        assert_relative_eq!(s.shear_force.normalize().dot(&t), 1.0, epsilon = 1e-6);
+        assert_relative_eq!(s.shear_force.norm(), 100.0, max_relative = 1e-3);
+    }
+
+    #[test]
+    fn twist_rotates_shear_about_the_normal() {
+        let mut s = ContactState::default();
+        let x2 = V3::new(1.99, 0.0, 0.0);
+        let g = sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &still(), &x2, 1.0, &still(), 1.0)
+            .unwrap();
+        cundall_strack(&mut s, &g, phys).unwrap();
+        s.shear_force = V3::new(0.0, 100.0, 0.0);
+        // both spheres spin about the normal (x): no slip, the shear force turns with them
+        let w = 1e-3;
+        let k = Kinematics {
+            vel: V3::zeros(),
+            ang_vel: V3::new(w, 0.0, 0.0),
+        };
+        let g = sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &k, &x2, 1.0, &k, 1.0).unwrap();
+        cundall_strack(&mut s, &g, phys).unwrap();
+        // Fs −= Fs × (w n): y-component force turns towards +z
+        assert_relative_eq!(s.shear_force[2], 100.0 * w, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn separation_erases_the_contact() {
+        let mut s = ContactState::default();
+        let g = sphere_sphere_geometry(
+            &s,
+            &V3::zeros(),
+            1.0,
+            &still(),
+            &V3::new(1.9, 0.0, 0.0),
+            1.0,
+            &still(),
+            1.0,
+        )
+        .unwrap();
+        cundall_strack(&mut s, &g, phys).unwrap();
+        let g = sphere_sphere_geometry(
+            &s,
+            &V3::zeros(),
+            1.0,
+            &still(),
+            &V3::new(2.1, 0.0, 0.0),
+            1.0,
+            &still(),
+            1.0,
+        )
+        .expect("an active contact always gets a geometry");
+        assert!(cundall_strack(&mut s, &g, phys).is_none());
+        assert!(!s.active);
+    }
+
+    #[test]
+    fn wall_contact_normal_and_lever() {
+        let s = ContactState::default();
+        let wall = WallPlane {
+            axis: 2,
+            inward: -1.0,
+            position: 10.0,
+            velocity: 0.0,
+        };
+        let g = wall_sphere_geometry(&s, &wall, &V3::new(1.0, 2.0, 9.6), 0.5, &still(), 1.0)
+            .unwrap();
+        assert_relative_eq!(g.penetration, 0.1, max_relative = 1e-12);
+        assert_eq!(g.normal, V3::new(0.0, 0.0, -1.0));
+        assert_relative_eq!(g.lever2, 0.45, max_relative = 1e-12);
+        let far = wall_sphere_geometry(&s, &wall, &V3::new(1.0, 2.0, 9.4), 0.5, &still(), 1.0);
+        assert!(far.is_none());
+    }
+
+    #[test]
+    fn rolling_sphere_on_wall_has_no_slip() {
+        // a sphere rolling without slip on a floor: v = ω × (−r n) relative velocity at contact 0
+        let s = ContactState::default();
+        let wall = WallPlane {
+            axis: 2,
+            inward: 1.0,
+            position: 0.0,
+            velocity: 0.0,
+        };
+        let r = 0.5;
+        let pen = 0.001;
+        let lever = r - 0.5 * pen;
+        let w = 2.0;
+        let k = Kinematics {
+            vel: V3::new(w * lever, 0.0, 0.0),
+            ang_vel: V3::new(0.0, w, 0.0),
+        };
+        let g = wall_sphere_geometry(&s, &wall, &V3::new(0.0, 0.0, r - pen), r, &k, 1e-3).unwrap();
+        assert!(g.shear_increment.norm() < 1e-15);
+    }
+}

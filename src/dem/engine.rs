@@ -1,0 +1,977 @@
+//! The DEM scene and its time step: spheres, six walls, contacts, and the order of work in one
+//! iteration, which is Yade's engine order:
+//!
+//! 1. contact detection (rebuild the Verlet list when the skin may have closed),
+//! 2. contact geometry and law, forces and torques gathered per body (+ permanent forces),
+//! 3. time step from the global stiffness (`GlobalStiffnessTimeStepper`, every
+//!    `timestep_interval` iterations),
+//! 4. wall control or internal compaction (`TriaxialStressController`),
+//! 5. leapfrog integration with Cundall damping (`NewtonIntegrator`).
+
+use super::contact::{
+    cundall_strack, sphere_sphere_geometry, wall_sphere_geometry, ContactForce, ContactState,
+    Kinematics, WallPlane,
+};
+use super::material::{contact_physics, FrictMat};
+use super::neighbors::{carry_over, sphere_pairs};
+use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
+use crate::packing::{Aabb, Packing};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+
+type V3 = Vector3<f64>;
+
+/// Why the DEM stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum DemError {
+    #[error("invalid scene: {0}")]
+    InvalidScene(String),
+    #[error("iteration {iteration}: sphere {sphere} has a non-finite position or velocity")]
+    NonFinite { iteration: u64, sphere: usize },
+    #[error("no equilibrium after {iterations} iterations: unbalanced force {unbalanced:.3e} (tolerance {tolerance:.1e}), worst stress error {stress_error:.3e}")]
+    NotConverged {
+        iterations: u64,
+        unbalanced: f64,
+        tolerance: f64,
+        stress_error: f64,
+    },
+}
+
+/// How a wall moves.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum WallMode {
+    /// Does not move (Yade: `wall_*_activated = False`).
+    Fixed,
+    /// Moves along its axis at this velocity.
+    Velocity(f64),
+    /// Servo-controlled to this normal stress, Yade's sign (negative = compression), as
+    /// `TriaxialStressController::controlExternalStress`.
+    Stress(f64),
+    /// Servo-controlled to this strain rate of its axis (Yade's `stressMask` bit off).
+    StrainRate(f64),
+}
+
+/// One of the six walls, id `N + k` with k in the order xmin, xmax, ymin, ymax, zmin, zmax.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    pub plane: WallPlane,
+    pub mode: WallMode,
+    /// Force on the wall from the spheres this step, plus its permanent force.
+    pub force: V3,
+    pub perm_force: V3,
+    /// Sum of `kn` of the wall's loaded contacts (updated every `stiffness_interval`).
+    pub stiffness: f64,
+    previous_translation: f64,
+}
+
+/// Wall-clock time spent in each stage (rapier-style counters).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct StageTimes {
+    pub neighbors: Duration,
+    pub forces: Duration,
+    pub timestep: Duration,
+    pub control: Duration,
+    pub integration: Duration,
+}
+
+/// A finished equilibrium run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EquilibriumReport {
+    pub iterations: u64,
+    pub unbalanced: f64,
+    pub stress_error: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct CompactionState {
+    params: CompactionParams,
+    max_multiplier: f64,
+}
+
+/// The DEM scene.
+///
+/// Sphere ids are `0..N` in packing order; the walls are `N..N+6` (xmin, xmax, ymin, ymax,
+/// zmin, zmax), as everywhere in the project.
+#[derive(Clone, Debug)]
+pub struct Dem {
+    pub params: DemParams,
+    pub control: WallControlParams,
+    sphere_material: FrictMat,
+    wall_material: FrictMat,
+    // spheres, struct of arrays
+    pos: Vec<V3>,
+    vel: Vec<V3>,
+    ang_vel: Vec<V3>,
+    radius: Vec<f64>,
+    mass: Vec<f64>,
+    inertia: Vec<f64>,
+    force: Vec<V3>,
+    torque: Vec<V3>,
+    perm_force: Vec<V3>,
+    perm_torque: Vec<V3>,
+    walls: [Wall; 6],
+    // sphere–sphere pairs in the Verlet list, sorted by (i, j)
+    pair_keys: Vec<(u32, u32)>,
+    pair_state: Vec<ContactState>,
+    pair_out: Vec<ContactForce>,
+    // per body: indices 2·pair + role (0: body is i, 1: body is j), increasing
+    incident_start: Vec<u32>,
+    incident: Vec<u32>,
+    // sphere–wall pairs, sorted by (sphere, wall)
+    wall_keys: Vec<(u32, u8)>,
+    wall_state: Vec<ContactState>,
+    wall_out: Vec<ContactForce>,
+    wall_start: Vec<u32>,
+    // Verlet bookkeeping
+    skin: f64,
+    ref_pos: Vec<V3>,
+    ref_radius: Vec<f64>,
+    ref_wall: [f64; 6],
+    max_move: f64,
+    needs_rebuild: bool,
+    rebuilds: u64,
+    // time stepping
+    dt: f64,
+    default_dt: f64,
+    previous_dt: f64,
+    dt_computed_once: bool,
+    iter: u64,
+    time: f64,
+    compaction: Option<CompactionState>,
+    ref_size: [f64; 3],
+    pub times: StageTimes,
+}
+
+fn axis_sign(k: usize) -> (usize, f64) {
+    (k / 2, if k % 2 == 0 { 1.0 } else { -1.0 })
+}
+
+impl Dem {
+    /// A scene with the packing's spheres at rest inside the walls of `bbox`.
+    pub fn new(
+        packing: &Packing,
+        bbox: &Aabb,
+        sphere_material: FrictMat,
+        wall_material: FrictMat,
+        params: DemParams,
+    ) -> Result<Dem, DemError> {
+        let n = packing.len();
+        if n == 0 {
+            return Err(DemError::InvalidScene("no sphere".into()));
+        }
+        for a in 0..3 {
+            if !(bbox.max[a] > bbox.min[a]) {
+                return Err(DemError::InvalidScene(format!(
+                    "box axis {a}: max {} must exceed min {}",
+                    bbox.max[a], bbox.min[a]
+                )));
+            }
+        }
+        if !(sphere_material.density > 0.0) || !(sphere_material.young > 0.0) {
+            return Err(DemError::InvalidScene(
+                "sphere material needs density > 0 and young > 0".into(),
+            ));
+        }
+        if !(wall_material.young > 0.0) {
+            return Err(DemError::InvalidScene("wall material needs young > 0".into()));
+        }
+        let radius = packing.radii.clone();
+        // utils.sphere: V = 4/3 π r³, m = ρ V, I = 2/5 m r²
+        let mass: Vec<f64> = radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * sphere_material.density)
+            .collect();
+        let inertia: Vec<f64> = radius
+            .iter()
+            .zip(&mass)
+            .map(|(r, m)| 2.0 / 5.0 * m * r * r)
+            .collect();
+        let walls = std::array::from_fn(|k| {
+            let (axis, inward) = axis_sign(k);
+            Wall {
+                plane: WallPlane {
+                    axis,
+                    inward,
+                    position: if inward > 0.0 {
+                        bbox.min[axis]
+                    } else {
+                        bbox.max[axis]
+                    },
+                    velocity: 0.0,
+                },
+                mode: WallMode::Fixed,
+                force: V3::zeros(),
+                perm_force: V3::zeros(),
+                stiffness: 0.0,
+                previous_translation: 0.0,
+            }
+        });
+        // Shop::PWaveTimeStep: min r / sqrt(E/ρ), times the safety factor
+        let pwave = radius
+            .iter()
+            .map(|r| r / (sphere_material.young / sphere_material.density).sqrt())
+            .fold(f64::INFINITY, f64::min);
+        let default_dt = params.timestep_safety * pwave;
+        let dt = params.fixed_dt.unwrap_or(default_dt);
+        let mut dem = Dem {
+            params,
+            control: WallControlParams::default(),
+            sphere_material,
+            wall_material,
+            pos: packing.centers.clone(),
+            vel: vec![V3::zeros(); n],
+            ang_vel: vec![V3::zeros(); n],
+            radius,
+            mass,
+            inertia,
+            force: vec![V3::zeros(); n],
+            torque: vec![V3::zeros(); n],
+            perm_force: vec![V3::zeros(); n],
+            perm_torque: vec![V3::zeros(); n],
+            walls,
+            pair_keys: Vec::new(),
+            pair_state: Vec::new(),
+            pair_out: Vec::new(),
+            incident_start: vec![0; n + 1],
+            incident: Vec::new(),
+            wall_keys: Vec::new(),
+            wall_state: Vec::new(),
+            wall_out: Vec::new(),
+            wall_start: vec![0; n + 1],
+            skin: 0.0,
+            ref_pos: Vec::new(),
+            ref_radius: Vec::new(),
+            ref_wall: [0.0; 6],
+            max_move: 0.0,
+            needs_rebuild: true,
+            rebuilds: 0,
+            dt,
+            default_dt,
+            previous_dt: f64::MAX,
+            dt_computed_once: false,
+            iter: 0,
+            time: 0.0,
+            compaction: None,
+            ref_size: [0.0; 3],
+            times: StageTimes::default(),
+        };
+        dem.ref_size = dem.box_size();
+        Ok(dem)
+    }
+
+    // ---------------------------------------------------------------- accessors
+
+    /// Number of spheres.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    /// True when the scene has no sphere (never, by construction).
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    pub fn positions(&self) -> &[V3] {
+        &self.pos
+    }
+    pub fn velocities(&self) -> &[V3] {
+        &self.vel
+    }
+    pub fn angular_velocities(&self) -> &[V3] {
+        &self.ang_vel
+    }
+    pub fn radii(&self) -> &[f64] {
+        &self.radius
+    }
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+    /// Total force on each sphere at the last step (contacts + permanent force).
+    pub fn forces(&self) -> &[V3] {
+        &self.force
+    }
+    pub fn torques(&self) -> &[V3] {
+        &self.torque
+    }
+    pub fn walls(&self) -> &[Wall; 6] {
+        &self.walls
+    }
+    pub fn iteration(&self) -> u64 {
+        self.iter
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    pub fn sphere_material(&self) -> &FrictMat {
+        &self.sphere_material
+    }
+    /// Times the Verlet list was rebuilt.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+    /// The current packing (centres and radii).
+    pub fn to_packing(&self) -> Packing {
+        Packing::new(self.pos.clone(), self.radius.clone())
+    }
+    /// The box between the walls.
+    pub fn bbox(&self) -> Aabb {
+        let mut min = [0.0; 3];
+        let mut max = [0.0; 3];
+        for a in 0..3 {
+            min[a] = self.walls[2 * a].plane.position;
+            max[a] = self.walls[2 * a + 1].plane.position;
+        }
+        Aabb { min, max }
+    }
+    /// Wall plane coordinates in id order.
+    pub fn wall_positions(&self) -> [f64; 6] {
+        std::array::from_fn(|k| self.walls[k].plane.position)
+    }
+    /// Box sides (width, height, depth) between the walls.
+    pub fn box_size(&self) -> [f64; 3] {
+        std::array::from_fn(|a| self.walls[2 * a + 1].plane.position - self.walls[2 * a].plane.position)
+    }
+    /// Logarithmic strain per axis `ln(L/L0)` (Yade's `triax.strain`, extension positive).
+    pub fn strain(&self) -> [f64; 3] {
+        let s = self.box_size();
+        std::array::from_fn(|a| (s[a] / self.ref_size[a]).ln())
+    }
+    /// Take the current box as the strain reference.
+    pub fn reset_strain_reference(&mut self) {
+        self.ref_size = self.box_size();
+    }
+    /// Normal stress on wall `k` (Yade's `triax.stress(k)` component along the wall's axis;
+    /// negative = compression), from the wall force including its permanent force.
+    pub fn wall_stress(&self, k: usize) -> f64 {
+        let (axis, inward) = axis_sign(k);
+        let s = self.box_size();
+        let area = s[(axis + 1) % 3] * s[(axis + 2) % 3];
+        inward * self.walls[k].force[axis] / area
+    }
+    /// Mean of the six wall stresses (Yade's `triax.meanStress`).
+    pub fn mean_stress(&self) -> f64 {
+        (0..6).map(|k| self.wall_stress(k)).sum::<f64>() / 6.0
+    }
+    /// Total sphere volume (overlaps not corrected).
+    pub fn solid_volume(&self) -> f64 {
+        self.radius
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+            .sum()
+    }
+    /// `(V_box − V_spheres)/V_box`, Yade's `triax.porosity`.
+    pub fn porosity(&self) -> f64 {
+        let s = self.box_size();
+        let v = s[0] * s[1] * s[2];
+        (v - self.solid_volume()) / v
+    }
+    /// Number of active contacts (sphere–sphere, sphere–wall).
+    pub fn contact_counts(&self) -> (usize, usize) {
+        (
+            self.pair_state.iter().filter(|c| c.active).count(),
+            self.wall_state.iter().filter(|c| c.active).count(),
+        )
+    }
+    /// Active sphere–sphere contacts: ids and state.
+    pub fn sphere_contacts(&self) -> impl Iterator<Item = ((u32, u32), &ContactState)> {
+        self.pair_keys
+            .iter()
+            .zip(&self.pair_state)
+            .filter(|(_, c)| c.active)
+            .map(|(k, c)| (*k, c))
+    }
+    /// Active sphere–wall contacts: (sphere, wall k) and state (the wall is body 1).
+    pub fn wall_contacts(&self) -> impl Iterator<Item = ((u32, u8), &ContactState)> {
+        self.wall_keys
+            .iter()
+            .zip(&self.wall_state)
+            .filter(|(_, c)| c.active)
+            .map(|(k, c)| (*k, c))
+    }
+
+    /// Yade's `unbalancedForce()`: mean over spheres of |F + m g| divided by the mean over
+    /// contacts of |Fn + Fs|, at the last computed step. Infinite without contacts.
+    pub fn unbalanced_force(&self) -> f64 {
+        let n = self.pos.len();
+        let sum_body: f64 = self
+            .force
+            .iter()
+            .zip(&self.mass)
+            .map(|(f, m)| (f + V3::from(self.params.gravity) * *m).norm())
+            .sum();
+        let mut sum_contact = 0.0;
+        let mut count = 0usize;
+        for c in self.pair_state.iter().chain(&self.wall_state) {
+            if c.active {
+                sum_contact += (c.normal_force + c.shear_force).norm();
+                count += 1;
+            }
+        }
+        if count == 0 || sum_contact == 0.0 {
+            return f64::INFINITY;
+        }
+        (sum_body / n as f64) / (sum_contact / count as f64)
+    }
+
+    // ---------------------------------------------------------------- set-up
+
+    /// Permanent force on body `id` (sphere `0..N` or wall `N..N+6`), added at every step until
+    /// changed (Yade's `O.forces.setPermF`).
+    pub fn set_permanent_force(&mut self, id: usize, f: V3) {
+        let n = self.len();
+        if id < n {
+            self.perm_force[id] = f;
+        } else {
+            self.walls[id - n].perm_force = f;
+        }
+    }
+    /// Permanent torque on sphere `id` (walls do not rotate).
+    pub fn set_permanent_torque(&mut self, id: usize, t: V3) {
+        self.perm_torque[id] = t;
+    }
+    /// Remove every permanent force and torque.
+    pub fn clear_permanent_forces(&mut self) {
+        self.perm_force.iter_mut().for_each(|f| *f = V3::zeros());
+        self.perm_torque.iter_mut().for_each(|f| *f = V3::zeros());
+        for w in &mut self.walls {
+            w.perm_force = V3::zeros();
+        }
+    }
+    /// Set how wall `k` (0..6) moves.
+    pub fn set_wall_mode(&mut self, k: usize, mode: WallMode) {
+        self.walls[k].mode = mode;
+    }
+    /// Oedometer conditions along `axis`: lateral walls and the min wall fixed, the max wall
+    /// servo-controlled to `goal` (Yade's sign: negative = compression).
+    pub fn set_oedometer(&mut self, axis: usize, goal: f64) {
+        for k in 0..6 {
+            self.walls[k].mode = WallMode::Fixed;
+        }
+        self.walls[2 * axis + 1].mode = WallMode::Stress(goal);
+    }
+    /// All six walls servo-controlled to the same stress.
+    pub fn set_isotropic_stress(&mut self, goal: f64) {
+        for k in 0..6 {
+            self.walls[k].mode = WallMode::Stress(goal);
+        }
+    }
+    /// Start internal compaction (walls fixed, radii grow toward the goal mean stress).
+    pub fn start_compaction(&mut self, params: CompactionParams) {
+        self.compaction = Some(CompactionState {
+            max_multiplier: params.max_multiplier,
+            params,
+        });
+    }
+    /// Stop internal compaction (radii stay as they are).
+    pub fn stop_compaction(&mut self) {
+        self.compaction = None;
+    }
+    /// Friction angle of the spheres and of every existing contact, `tan(min(φ_s, φ_other))`
+    /// (Yade's `setContactFriction`).
+    pub fn set_contact_friction(&mut self, angle: f64) {
+        self.sphere_material.friction_angle = angle;
+        let t_ss = angle.tan();
+        let t_sw = angle.min(self.wall_material.friction_angle).tan();
+        for c in &mut self.pair_state {
+            if c.active {
+                c.phys.tan_phi = t_ss;
+            }
+        }
+        for c in &mut self.wall_state {
+            if c.active {
+                c.phys.tan_phi = t_sw;
+            }
+        }
+    }
+    /// Set a sphere's velocity and angular velocity (tests, imposed kinematics).
+    pub fn set_sphere_velocity(&mut self, id: usize, vel: V3, ang_vel: V3) {
+        self.vel[id] = vel;
+        self.ang_vel[id] = ang_vel;
+    }
+    /// Scale every sphere radius by `m` with Yade's `growParticles` bookkeeping
+    /// (mass × m³, inertia × m⁵, existing contacts' kn and ks × m).
+    pub fn grow_particles(&mut self, m: f64) {
+        let m3 = m * m * m;
+        let m5 = m3 * m * m;
+        for i in 0..self.len() {
+            self.radius[i] *= m;
+            self.mass[i] *= m3;
+            self.inertia[i] *= m5;
+        }
+        for c in self.pair_state.iter_mut().chain(self.wall_state.iter_mut()) {
+            if c.active {
+                c.phys.kn *= m;
+                c.phys.ks *= m;
+            }
+        }
+    }
+
+    // ---------------------------------------------------------------- running
+
+    fn parallel(&self) -> bool {
+        self.len() >= self.params.parallel_min_spheres
+    }
+
+    /// Run `n` iterations.
+    pub fn run(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Run `check_interval` iterations at a time until the unbalanced force (and, if asked, every
+    /// stress target) is within tolerance.
+    pub fn run_until_equilibrium(
+        &mut self,
+        eq: &Equilibrium,
+    ) -> Result<EquilibriumReport, DemError> {
+        let start = self.iter;
+        loop {
+            self.run(eq.check_interval);
+            self.check_finite()?;
+            let unbalanced = self.unbalanced_force();
+            let stress_error = self.stress_error();
+            let stress_ok = eq.stress_tolerance.is_none_or(|t| stress_error < t);
+            if unbalanced < eq.unbalanced_tolerance && stress_ok {
+                return Ok(EquilibriumReport {
+                    iterations: self.iter - start,
+                    unbalanced,
+                    stress_error,
+                });
+            }
+            if self.iter - start >= eq.max_iterations {
+                return Err(DemError::NotConverged {
+                    iterations: self.iter - start,
+                    unbalanced,
+                    tolerance: eq.unbalanced_tolerance,
+                    stress_error,
+                });
+            }
+        }
+    }
+
+    /// Largest relative error of the stress targets: every stress-controlled wall, and the
+    /// compaction goal on the mean stress. 0 when there is none.
+    pub fn stress_error(&self) -> f64 {
+        let mut e: f64 = 0.0;
+        if let Some(c) = &self.compaction {
+            e = e.max(((c.params.goal - self.mean_stress()) / c.params.goal).abs());
+        } else {
+            for k in 0..6 {
+                if let WallMode::Stress(goal) = self.walls[k].mode {
+                    if goal != 0.0 {
+                        e = e.max(((goal - self.wall_stress(k)) / goal).abs());
+                    }
+                }
+            }
+        }
+        e
+    }
+
+    fn check_finite(&self) -> Result<(), DemError> {
+        for (i, (p, v)) in self.pos.iter().zip(&self.vel).enumerate() {
+            if !(p.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite())) {
+                return Err(DemError::NonFinite {
+                    iteration: self.iter,
+                    sphere: i,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One DEM iteration.
+    pub fn step(&mut self) {
+        let t0 = Instant::now();
+        if self.needs_rebuild {
+            self.rebuild_neighbors();
+        }
+        let t1 = Instant::now();
+        self.compute_forces();
+        let t2 = Instant::now();
+        if self.params.fixed_dt.is_none() && self.timestep_due() {
+            self.update_timestep();
+        }
+        let t3 = Instant::now();
+        self.apply_control();
+        let t4 = Instant::now();
+        self.integrate();
+        let t5 = Instant::now();
+        self.iter += 1;
+        self.time += self.dt;
+        self.times.neighbors += t1 - t0;
+        self.times.forces += t2 - t1;
+        self.times.timestep += t3 - t2;
+        self.times.control += t4 - t3;
+        self.times.integration += t5 - t4;
+    }
+
+    // ---------------------------------------------------------------- 1. detection
+
+    fn rebuild_neighbors(&mut self) {
+        let n = self.len();
+        let r_min = self.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        self.skin = self.params.skin_factor * r_min;
+        let parallel = self.parallel();
+        let keys = sphere_pairs(&self.pos, &self.radius, self.skin, parallel);
+        let state = carry_over(&self.pair_keys, &self.pair_state, &keys);
+        // per-body incidence, increasing pair index
+        let mut start = vec![0u32; n + 1];
+        for &(i, j) in &keys {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for b in 0..n {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut incident = vec![0u32; 2 * keys.len()];
+        for (p, &(i, j)) in keys.iter().enumerate() {
+            incident[fill[i as usize] as usize] = 2 * p as u32;
+            fill[i as usize] += 1;
+            incident[fill[j as usize] as usize] = 2 * p as u32 + 1;
+            fill[j as usize] += 1;
+        }
+        // sphere–wall pairs within the skin
+        let mut wkeys = Vec::new();
+        let mut wstart = vec![0u32; n + 1];
+        for i in 0..n {
+            for (k, w) in self.walls.iter().enumerate() {
+                let gap = w.plane.inward * (self.pos[i][w.plane.axis] - w.plane.position)
+                    - self.radius[i];
+                if gap < self.skin {
+                    wkeys.push((i as u32, k as u8));
+                }
+            }
+            wstart[i + 1] = wkeys.len() as u32;
+        }
+        let wstate = carry_over(&self.wall_keys, &self.wall_state, &wkeys);
+        self.pair_out = vec![ContactForce::default(); keys.len()];
+        self.wall_out = vec![ContactForce::default(); wkeys.len()];
+        self.pair_keys = keys;
+        self.pair_state = state;
+        self.incident_start = start;
+        self.incident = incident;
+        self.wall_keys = wkeys;
+        self.wall_state = wstate;
+        self.wall_start = wstart;
+        self.ref_pos = self.pos.clone();
+        self.ref_radius = self.radius.clone();
+        self.ref_wall = self.wall_positions();
+        self.max_move = 0.0;
+        self.needs_rebuild = false;
+        self.rebuilds += 1;
+    }
+
+    // ---------------------------------------------------------------- 2. forces
+
+    fn compute_forces(&mut self) {
+        let dt = self.dt;
+        let parallel = self.parallel();
+        let (pos, vel, ang_vel, radius) = (&self.pos, &self.vel, &self.ang_vel, &self.radius);
+        let (ms, mw) = (self.sphere_material, self.wall_material);
+        let pair_keys = &self.pair_keys;
+        let pair_kernel = |p: usize, state: &mut ContactState, out: &mut ContactForce| {
+            let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
+            let k1 = Kinematics {
+                vel: vel[i],
+                ang_vel: ang_vel[i],
+            };
+            let k2 = Kinematics {
+                vel: vel[j],
+                ang_vel: ang_vel[j],
+            };
+            let geom =
+                sphere_sphere_geometry(state, &pos[i], radius[i], &k1, &pos[j], radius[j], &k2, dt);
+            *out = geom
+                .and_then(|g| {
+                    cundall_strack(state, &g, || contact_physics(&ms, radius[i], &ms, radius[j]))
+                })
+                .unwrap_or_default();
+        };
+        if parallel {
+            self.pair_state
+                .par_iter_mut()
+                .zip(self.pair_out.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .for_each(|(p, (s, o))| pair_kernel(p, s, o));
+        } else {
+            for (p, (s, o)) in self.pair_state.iter_mut().zip(self.pair_out.iter_mut()).enumerate() {
+                pair_kernel(p, s, o);
+            }
+        }
+        let walls = &self.walls;
+        for ((key, state), out) in self
+            .wall_keys
+            .iter()
+            .zip(self.wall_state.iter_mut())
+            .zip(self.wall_out.iter_mut())
+        {
+            let i = key.0 as usize;
+            let plane = &walls[key.1 as usize].plane;
+            let k = Kinematics {
+                vel: vel[i],
+                ang_vel: ang_vel[i],
+            };
+            let geom = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt);
+            *out = geom
+                .and_then(|g| {
+                    cundall_strack(state, &g, || contact_physics(&mw, radius[i], &ms, radius[i]))
+                })
+                .unwrap_or_default();
+        }
+        // gather per sphere, in a fixed order: sphere pairs by index, then wall pairs
+        let (incident_start, incident, pair_out) = (&self.incident_start, &self.incident, &self.pair_out);
+        let (wall_start, wall_out) = (&self.wall_start, &self.wall_out);
+        let (perm_force, perm_torque) = (&self.perm_force, &self.perm_torque);
+        let gather = |b: usize, f: &mut V3, t: &mut V3| {
+            let mut force = V3::zeros();
+            let mut torque = V3::zeros();
+            for &e in &incident[incident_start[b] as usize..incident_start[b + 1] as usize] {
+                let c = &pair_out[(e >> 1) as usize];
+                if e & 1 == 0 {
+                    force += c.force;
+                    torque += c.torque1;
+                } else {
+                    force -= c.force;
+                    torque += c.torque2;
+                }
+            }
+            for c in &wall_out[wall_start[b] as usize..wall_start[b + 1] as usize] {
+                force -= c.force;
+                torque += c.torque2;
+            }
+            *f = force + perm_force[b];
+            *t = torque + perm_torque[b];
+        };
+        if parallel {
+            self.force
+                .par_iter_mut()
+                .zip(self.torque.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .for_each(|(b, (f, t))| gather(b, f, t));
+        } else {
+            for (b, (f, t)) in self.force.iter_mut().zip(self.torque.iter_mut()).enumerate() {
+                gather(b, f, t);
+            }
+        }
+        let mut wall_force = [V3::zeros(); 6];
+        for (key, c) in self.wall_keys.iter().zip(&self.wall_out) {
+            wall_force[key.1 as usize] += c.force;
+        }
+        for (w, f) in self.walls.iter_mut().zip(wall_force) {
+            w.force = f + w.perm_force;
+        }
+    }
+
+    // ---------------------------------------------------------------- 3. time step
+
+    fn timestep_due(&self) -> bool {
+        !self.dt_computed_once || self.iter % self.params.timestep_interval == 0 || self.iter < 2
+    }
+
+    /// `GlobalStiffnessTimeStepper`: per body the diagonal translational stiffness
+    /// `Σ (kn − ks) n_a² + ks` and rotational stiffness `Σ ks (1 − n_a²) r²` over its loaded
+    /// contacts; `dt = min_b 1.41044 · safety · sqrt(min(m / max_a K_a, min_a I / R_a))`, and the
+    /// step may grow by at most 5 % per update.
+    fn update_timestep(&mut self) {
+        let n = self.len();
+        let mut k_t = vec![V3::zeros(); n];
+        let mut k_r = vec![V3::zeros(); n];
+        let mut add = |b: usize, c: &ContactState, r: f64| {
+            let nn = c.normal.component_mul(&c.normal);
+            let diag = nn * (c.phys.kn - c.phys.ks) + V3::repeat(c.phys.ks);
+            let rdiag = V3::new(nn.y + nn.z, nn.x + nn.z, nn.x + nn.y) * c.phys.ks;
+            k_t[b] += diag;
+            k_r[b] += rdiag * (r * r);
+        };
+        for (&(i, j), c) in self.pair_keys.iter().zip(&self.pair_state) {
+            if c.active && c.normal_force.norm_squared() != 0.0 {
+                add(i as usize, c, self.radius[i as usize]);
+                add(j as usize, c, self.radius[j as usize]);
+            }
+        }
+        for (&(i, _), c) in self.wall_keys.iter().zip(&self.wall_state) {
+            if c.active && c.normal_force.norm_squared() != 0.0 {
+                add(i as usize, c, self.radius[i as usize]);
+            }
+        }
+        let mut new_dt = f64::MAX;
+        let mut computed = false;
+        for b in 0..n {
+            if k_t[b] == V3::zeros() {
+                continue;
+            }
+            let kmax = k_t[b].max();
+            let t2 = if kmax != 0.0 {
+                computed = true;
+                self.mass[b] / kmax
+            } else {
+                f64::MAX
+            };
+            let mut r2 = f64::MAX;
+            for a in 0..3 {
+                if k_r[b][a] != 0.0 {
+                    computed = true;
+                    r2 = r2.min(self.inertia[b] / k_r[b][a]);
+                }
+            }
+            let dt = 1.41044 * self.params.timestep_safety * t2.min(r2).sqrt();
+            new_dt = new_dt.min(dt);
+        }
+        if computed {
+            self.previous_dt = new_dt.min(self.params.max_dt).min(1.05 * self.previous_dt);
+            self.dt = self.previous_dt;
+            self.dt_computed_once = true;
+        } else if !self.dt_computed_once {
+            self.dt = self.default_dt;
+        }
+    }
+
+    // ---------------------------------------------------------------- 4. control
+
+    fn apply_control(&mut self) {
+        let size = self.box_size();
+        if self.iter % self.control.stiffness_interval == 0 || self.iter < 100 {
+            let mut k = [0.0; 6];
+            for (key, c) in self.wall_keys.iter().zip(&self.wall_state) {
+                if c.active && c.normal_force.norm() != 0.0 {
+                    k[key.1 as usize] += c.phys.kn;
+                }
+            }
+            for (w, k) in self.walls.iter_mut().zip(k) {
+                w.stiffness = k;
+            }
+        }
+        if let Some(mut comp) = self.compaction {
+            for w in &mut self.walls {
+                w.plane.velocity = 0.0;
+            }
+            if self.iter % comp.params.interval == 0 {
+                let mean = self.mean_stress();
+                let goal = comp.params.goal;
+                if goal.abs() <= mean.abs() {
+                    comp.max_multiplier = comp.params.final_max_multiplier;
+                }
+                let m = if mean == 0.0 {
+                    comp.max_multiplier
+                } else if goal < 0.0 {
+                    1.0 + (goal - mean) / goal * (comp.max_multiplier - 1.0)
+                } else {
+                    1.0 + (mean - goal) / goal * (comp.max_multiplier - 1.0)
+                };
+                self.grow_particles(m);
+                self.compaction = Some(comp);
+            }
+            return;
+        }
+        let total = size[0] + size[1] + size[2];
+        let dt = self.dt;
+        for k in 0..6 {
+            let (axis, inward) = axis_sign(k);
+            let w = &mut self.walls[k];
+            match w.mode {
+                WallMode::Fixed => w.plane.velocity = 0.0,
+                WallMode::Velocity(v) => w.plane.velocity = v,
+                WallMode::StrainRate(rate) => {
+                    let target = -inward * 0.5 * rate * size[axis];
+                    w.plane.velocity += (target - w.plane.velocity) * (1.0 - self.control.strain_damping);
+                }
+                WallMode::Stress(goal) => {
+                    let area = size[(axis + 1) % 3] * size[(axis + 2) % 3];
+                    let max_vel = 3.0 * size[axis] / total * self.control.max_vel;
+                    let mut t = inward * w.force[axis] - goal * area;
+                    if t != 0.0 {
+                        if w.stiffness != 0.0 {
+                            t /= w.stiffness;
+                            t = t.abs().min(max_vel * dt) * t.signum();
+                        } else {
+                            t = max_vel * t.signum() * dt;
+                        }
+                    }
+                    w.previous_translation = (1.0 - self.control.stress_damping) * t * inward
+                        + 0.8 * w.previous_translation;
+                    w.plane.velocity = w.previous_translation / dt;
+                }
+            }
+        }
+    }
+
+    // ---------------------------------------------------------------- 5. integration
+
+    /// `NewtonIntegrator` for free spheres: `a = F/m + g`, then Cundall's damping per component
+    /// `a_k ← a_k (1 − d·sign(a_k (v_k + ½ dt a_k)))` (v is the half-step velocity, so
+    /// `v + ½ dt a` estimates the on-step velocity); `v += dt a`, `x += dt v`; the same for
+    /// rotations with the angular velocity. Walls move with their velocity.
+    fn integrate(&mut self) {
+        let dt = self.dt;
+        let damping = self.params.damping;
+        let gravity = V3::from(self.params.gravity);
+        let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
+        let (ref_pos, ref_radius, radius) = (&self.ref_pos, &self.ref_radius, &self.radius);
+        let damp = |a: &mut V3, v: &V3| {
+            for k in 0..3 {
+                let s = a[k] * (v[k] + 0.5 * dt * a[k]);
+                a[k] *= 1.0 - damping * sign(s);
+            }
+        };
+        let body = |b: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> f64 {
+            let mut a = force[b] / mass[b] + gravity;
+            damp(&mut a, v);
+            *v += a * dt;
+            let mut alpha = torque[b] / inertia[b];
+            damp(&mut alpha, w);
+            *w += alpha * dt;
+            *x += *v * dt;
+            (*x - ref_pos[b]).norm() + (radius[b] - ref_radius[b]).max(0.0)
+        };
+        let max_move = if self.parallel() {
+            self.pos
+                .par_iter_mut()
+                .zip(self.vel.par_iter_mut())
+                .zip(self.ang_vel.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .map(|(b, ((x, v), w))| body(b, x, v, w))
+                .reduce(|| 0.0, f64::max)
+        } else {
+            let mut m: f64 = 0.0;
+            for (b, ((x, v), w)) in self
+                .pos
+                .iter_mut()
+                .zip(self.vel.iter_mut())
+                .zip(self.ang_vel.iter_mut())
+                .enumerate()
+            {
+                m = m.max(body(b, x, v, w));
+            }
+            m
+        };
+        let mut wall_move: f64 = 0.0;
+        for (k, w) in self.walls.iter_mut().enumerate() {
+            w.plane.position += w.plane.velocity * dt;
+            wall_move = wall_move.max((w.plane.position - self.ref_wall[k]).abs());
+        }
+        self.max_move = max_move;
+        if 2.0 * max_move >= self.skin || max_move + wall_move >= self.skin {
+            self.needs_rebuild = true;
+        }
+    }
+}
+
+/// Yade's `Mathr::Sign`: −1, 0 or 1.
+#[inline]
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,36 @@
+//! The discrete element method (DEM) for the deformable skeleton: spheres and six axis-aligned
+//! walls, Yade's Cundall–Strack linear elastic–plastic contact law, leapfrog integration with
+//! Cundall damping, a global-stiffness time step, wall servo-control (fixed, velocity, stress,
+//! strain rate) and internal compaction by radius growth.
+//!
+//! This module owns the mechanics only: it takes a [`Packing`](crate::packing::Packing) and a
+//! box, applies whatever permanent forces a caller sets (fluid forces from the drainage, for
+//! example), and brings the skeleton to equilibrium. It knows nothing of pores or fluids, and
+//! it does not generate packings (that is [`crate::packing::generate`]).
+//!
+//! What is Yade's, and where (Yade 2020 trunk / 2023.02a):
+//! - contact physics: `Ip2_FrictMat_FrictMat_FrictPhys` ([`material::contact_physics`]);
+//! - contact geometry: `Ig2_Sphere_Sphere_ScGeom` (ratcheting-free relative velocity),
+//!   `Ig2_Box_Sphere_ScGeom` (walls as zero-thickness boxes), `ScGeom::precompute` and
+//!   `ScGeom::rotate` ([`contact`]);
+//! - contact law: `Law2_ScGeom_FrictPhys_CundallStrack` ([`contact::cundall_strack`]);
+//! - integration: `NewtonIntegrator` with its second-order Cundall damping;
+//! - time step: `GlobalStiffnessTimeStepper`;
+//! - walls and compaction: `TriaxialStressController`;
+//! - equilibrium: `Shop::unbalancedForce`.
+//!
+//! Differences, each deliberate: walls are half-spaces (Yade's boxes are finite, 1.5× the
+//! sample, which is the same while every sphere centre projects onto the face); sphere
+//! orientations are not integrated (nothing in this contact law reads them); force sums run in
+//! a fixed per-body order, so results are bit-identical on any number of threads.
+
+pub mod contact;
+mod engine;
+pub mod material;
+mod neighbors;
+pub mod params;
+
+pub use contact::{ContactForce, ContactState, Kinematics, ScGeom, WallPlane};
+pub use engine::{Dem, DemError, EquilibriumReport, StageTimes, Wall, WallMode};
+pub use material::{contact_physics, ContactPhysics, FrictMat};
+pub use params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
