@@ -5,8 +5,10 @@
 //! separated, with `#` comment lines anywhere (so `yade.export.text` output and `ymport.text`
 //! input both work). Every malformed input is rejected with the file, line and value.
 
+pub mod generate;
 mod io;
 
+pub use generate::{generate_packing, GenerateError, GenerateParams, GenerationReport, PackingTarget, Psd};
 pub use io::{parse_packing, read_packing, write_packing, PackingError, PackingWarning};
 
 use nalgebra::Vector3;
