@@ -1,1 +1,48 @@
-//! Geometry kernels (filled in next).
+//! Geometry kernels: pure functions on a few points and radii.
+//!
+//! Each kernel lives in its own file with its reference values and extreme-case tests. The
+//! `yade` variants reproduce Yade 2023.02a's floating-point operation order where the result
+//! is sensitive to it (wall throats with huge spheres, the body-radius determinant signs); the
+//! exact variants solve the same geometric problems directly. Nothing here knows about cells,
+//! throats or reservoirs.
+
+pub mod body_radius;
+pub mod exact;
+pub mod cell_volume;
+pub mod inscribed_circle;
+pub mod msp;
+pub mod solid_angle;
+pub mod vec3;
+
+pub use vec3::Vec3;
+
+use crate::walls::Wall;
+
+/// A vertex of a cell: a real sphere or one of the six walls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CellVertex {
+    Sphere { center: Vec3, radius: f64 },
+    Wall(Wall),
+}
+
+impl CellVertex {
+    /// The point the triangulation uses: the sphere centre, or the far centre of a wall.
+    pub fn point(&self) -> Vec3 {
+        match self {
+            CellVertex::Sphere { center, .. } => *center,
+            CellVertex::Wall(w) => w.center,
+        }
+    }
+
+    /// The radius the triangulation uses (the huge radius for a wall).
+    pub fn radius(&self) -> f64 {
+        match self {
+            CellVertex::Sphere { radius, .. } => *radius,
+            CellVertex::Wall(w) => w.radius,
+        }
+    }
+
+    pub fn is_wall(&self) -> bool {
+        matches!(self, CellVertex::Wall(_))
+    }
+}

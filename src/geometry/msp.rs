@@ -1,0 +1,208 @@
+//! Mayer–Stowe–Princen (MS-P) entry radius of a throat between three spheres (spec §4.2).
+//!
+//! The force balance on the NW–W interface in the plane of the three centres: the entry
+//! radius r solves ΔF(r) = L(r) − S_NW(r)/r = 0, with L the NW perimeter (fluid–fluid arcs plus
+//! the solid arcs wetted by NW) and S_NW the area the NW phase occupies when the three
+//! pendular menisci have radius r.
+
+use super::inscribed_circle::inscribed_radius_for_msp;
+use super::vec3::{cross, dot, norm2, scale, sub, Vec3};
+
+/// Which branch of Yade's decision tree gave the radius.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MspBranch {
+    /// ΔF(r_min) > ΔF(r_max) or ΔF(r_max) < 0: r_max (the inscribed radius).
+    Rmax,
+    /// ΔF(r_min) > 0: r_min, the largest half-gap between two spheres.
+    Gap,
+    /// Bisection between r_min and r_max.
+    Bisect,
+}
+
+impl MspBranch {
+    /// The `method` string of `throats.csv`.
+    pub fn method(self) -> &'static str {
+        match self {
+            MspBranch::Rmax => "msp-rmax",
+            MspBranch::Gap => "msp-gap",
+            MspBranch::Bisect => "msp-bisect",
+        }
+    }
+}
+
+/// An MS-P result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Msp {
+    pub radius: f64,
+    pub branch: MspBranch,
+}
+
+/// Law-of-cosines angle opposite side `a` in the triangle (a, b, c), clamped to [0, π]
+/// (Yade's `computeTriRadian`).
+#[inline]
+fn tri_angle(a: f64, b: f64, c: f64) -> f64 {
+    let cos = ((b * b + c * c - a * a) / (2.0 * b * c)).clamp(-1.0, 1.0);
+    cos.acos()
+}
+
+/// The fixed geometry of a throat: centres, radii, edge lengths and triangle angles.
+#[derive(Clone, Copy, Debug)]
+pub struct MspTriangle {
+    pub r: [f64; 3],
+    /// e[0] = |B−C|, e[1] = |C−A|, e[2] = |A−B|.
+    pub e: [f64; 3],
+    /// Triangle angles at A, B, C (unclamped acos, as Yade).
+    pub theta: [f64; 3],
+    /// |(A−C)×(B−C)|/2.
+    pub area: f64,
+}
+
+impl MspTriangle {
+    /// Yade's quantities, in Yade's operation order.
+    pub fn new(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Self {
+        let e = [
+            norm2(&sub(pb, pc)).sqrt(),
+            norm2(&sub(pc, pa)).sqrt(),
+            norm2(&sub(pb, pa)).sqrt(),
+        ];
+        let theta = [
+            (dot(&sub(pb, pa), &sub(pc, pa)) / (e[2] * e[1])).acos(),
+            (dot(&sub(pc, pb), &sub(pa, pb)) / (e[0] * e[2])).acos(),
+            (dot(&sub(pa, pc), &sub(pb, pc)) / (e[1] * e[0])).acos(),
+        ];
+        let s = scale(&cross(&sub(pa, pc), &sub(pb, pc)), 0.5);
+        MspTriangle {
+            r: [ra, rb, rc],
+            e,
+            theta,
+            area: norm2(&s).sqrt(),
+        }
+    }
+
+    /// ΔF(r) = L − S_NW/r, Yade's `computeDeltaForce` (operation order kept).
+    pub fn delta_force(&self, r: f64) -> f64 {
+        let [ra, rb, rc] = self.r;
+        let [e0, e1, e2] = self.e;
+        let rr = [ra + r, rb + r, rc + r];
+        // rad[m][k]: meniscus m (0 = B–C, 1 = C–A, 2 = A–B), angle at A, B, C; the angle at
+        // the meniscus centre sits in the column of the grain opposite the meniscus.
+        let r00 = tri_angle(e0, rr[1], rr[2]);
+        let r01 = tri_angle(rr[2], e0, rr[1]);
+        let r02 = tri_angle(rr[1], rr[2], e0);
+        let r10 = tri_angle(rr[2], e1, rr[0]);
+        let r11 = tri_angle(e1, rr[0], rr[2]);
+        let r12 = tri_angle(rr[0], rr[2], e1);
+        let r20 = tri_angle(rr[1], e2, rr[0]);
+        let r21 = tri_angle(rr[0], rr[1], e2);
+        let r22 = tri_angle(e2, rr[0], rr[1]);
+        let [t0, t1, t2] = self.theta;
+        let l_nw = (r00 + r11 + r22) * r;
+        let l_ns = (t0 - r10 - r20) * ra + (t1 - r21 - r01) * rb + (t2 - r12 - r02) * rc;
+        let l = l_nw + l_ns;
+        let r2 = r * r;
+        let sw0 = 0.5 * rr[1] * rr[2] * r00.sin()
+            - 0.5 * r00 * r2
+            - 0.5 * r01 * (rb * rb)
+            - 0.5 * r02 * (rc * rc);
+        let sw1 = 0.5 * rr[2] * rr[0] * r11.sin()
+            - 0.5 * r11 * r2
+            - 0.5 * r12 * (rc * rc)
+            - 0.5 * r10 * (ra * ra);
+        let sw2 = 0.5 * rr[0] * rr[1] * r22.sin()
+            - 0.5 * r22 * r2
+            - 0.5 * r20 * (ra * ra)
+            - 0.5 * r21 * (rb * rb);
+        let sw = sw0 + sw1 + sw2;
+        let s_void =
+            self.area - (0.5 * t0 * (ra * ra) + 0.5 * t1 * (rb * rb) + 0.5 * t2 * (rc * rc));
+        let s_nw = s_void - sw;
+        l - s_nw / r
+    }
+
+    /// Half-gaps g_X = ½(e_X − r_Y − r_Z) where positive, else 0; r_min = the largest, or the
+    /// absolute 1e-11 when all pairs touch or overlap.
+    pub fn r_min(&self) -> f64 {
+        let [ra, rb, rc] = self.r;
+        let g = |e: f64, p: f64, q: f64| if e - p - q > 0.0 { 0.5 * (e - p - q) } else { 0.0 };
+        let g0 = g(self.e[0], rb, rc);
+        let g1 = g(self.e[1], rc, ra);
+        let g2 = g(self.e[2], ra, rb);
+        let m = g0.max(g1.max(g2));
+        if m == 0.0 {
+            1.0e-11
+        } else {
+            m
+        }
+    }
+}
+
+/// Yade 2023.02a's `computeMSPRcByPosRadius`: the bracket [r_min, r_max] (largest half-gap,
+/// inscribed radius), the decision tree of spec §4.2 and bisection to |b − a| ≤ 1e-6·r_max.
+pub fn msp_yade(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Msp {
+    let t = MspTriangle::new(pa, ra, pb, rb, pc, rc);
+    let r_min = t.r_min();
+    let r_max = inscribed_radius_for_msp(pa, ra, pb, rb, pc, rc);
+    let f_min = t.delta_force(r_min);
+    let f_max = t.delta_force(r_max);
+    let (radius, branch) = if f_min > f_max || f_max < 0.0 {
+        (r_max, MspBranch::Rmax)
+    } else if f_min > 0.0 {
+        (r_min, MspBranch::Gap)
+    } else {
+        (yade_bisection(&t, r_min, r_max, r_max * 1.0e-6), MspBranch::Bisect)
+    };
+    Msp { radius, branch }
+}
+
+/// Yade's recursive bisection, as a loop: m = (a+b)/2; while |b − a| > tol, keep the half
+/// where ΔF(m)·ΔF(a) < 0 (else move a to m); return m.
+fn yade_bisection(t: &MspTriangle, mut a: f64, mut b: f64, tol: f64) -> f64 {
+    loop {
+        let m = 0.5 * (a + b);
+        // `!(x <= tol)` and not `x > tol`: a NaN width stops, as Yade's `if (x > tol)` does.
+        if (b - a).abs() > tol {
+            if t.delta_force(m) * t.delta_force(a) < 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+        } else {
+            return m;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn equilateral(s: f64) -> [Vec3; 3] {
+        [[0.0, 0.0, 0.0], [s, 0.0, 0.0], [s / 2.0, s * 3f64.sqrt() / 2.0, 0.0]]
+    }
+
+    #[test]
+    fn reference_values_of_the_spec() {
+        // spec §4.2 (Yade 2023.02a getMSPRcByPosRadius); permutations change the last digit.
+        for (s, expected, branch) in [
+            (2.0, 0.0883407355561944, MspBranch::Bisect),
+            (2.1, 0.12200997245362, MspBranch::Bisect),
+            (1.95, 0.0716532035860042, MspBranch::Bisect),
+        ] {
+            let [a, b, c] = equilateral(s);
+            let m = msp_yade(&a, 1.0, &b, 1.0, &c, 1.0);
+            assert_eq!(m.branch, branch, "side {s}");
+            assert_relative_eq!(m.radius, expected, max_relative = 1e-13);
+        }
+    }
+
+    #[test]
+    fn one_pair_with_a_gap_takes_the_gap_branch() {
+        // spec §4.2: "one pair with gap 0.3" → 0.15, the half-gap.
+        let [a, _, c] = equilateral(2.0);
+        let b = [2.3, 0.0, 0.0];
+        let m = msp_yade(&a, 1.0, &b, 1.0, &c, 1.0);
+        assert_eq!(m.branch, MspBranch::Gap);
+        assert_relative_eq!(m.radius, 0.15, max_relative = 1e-14);
+    }
+}
