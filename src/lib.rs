@@ -10,6 +10,7 @@ pub mod geometry;
 pub mod network;
 pub mod output;
 pub mod packing;
+pub mod pipeline;
 pub mod profile;
 pub mod triangulation;
 pub mod walls;

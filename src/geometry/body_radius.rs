@@ -95,7 +95,11 @@ pub fn body_radius_yade(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRa
             let end = ScanEnd::TinyDeterminant;
             return done(rin, end, evaluations, initial_positive, inherited);
         }
-        let changed = if initial_positive { det < 0.0 } else { det > 0.0 };
+        let changed = if initial_positive {
+            det < 0.0
+        } else {
+            det > 0.0
+        };
         if changed {
             // Yade undoes the step and halves δ; with R back at its old value the relative
             // change test below fires, so the halving never takes effect.
@@ -208,7 +212,11 @@ mod tests {
                 .sum()
         }
         let v: Vec<Vec<f64>> = m.iter().map(|r| r.to_vec()).collect();
-        assert_relative_eq!(eigen_partial_piv_det6(m), cofactor(&v), max_relative = 1e-12);
+        assert_relative_eq!(
+            eigen_partial_piv_det6(m),
+            cofactor(&v),
+            max_relative = 1e-12
+        );
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! (spec §2).
 
 use super::solid_angle::{solid_angle, solid_angle_yade};
-use super::vec3::{cross, dot, sub, Vec3};
+use super::vec3::{cross, dot_eigen, sub, Vec3};
 use super::CellVertex;
 use crate::profile::WallVolumeConstants;
 use crate::walls::Wall;
@@ -44,7 +44,7 @@ pub fn cell_volume(v: &[CellVertex; 4], constants: WallVolumeConstants) -> f64 {
     match nw {
         0 => {
             let [p0, p1, p2, p3] = spheres;
-            -(1.0 / 6.0) * dot(&cross(&sub(&p0, &p1), &sub(&p0, &p2)), &sub(&p0, &p3))
+            -(1.0 / 6.0) * dot_eigen(&cross(&sub(&p0, &p1), &sub(&p0, &p2)), &sub(&p0, &p3))
         }
         1 => {
             let w = walls[0].unwrap();
@@ -176,7 +176,11 @@ mod tests {
             max_relative = 1e-14
         );
         let yade = cell_volume(&v, WallVolumeConstants::YadeLiteral);
-        assert_relative_eq!(yade, 0.5 * 0.8 * 0.8 * (0.33333333333 * 1.2), max_relative = 1e-14);
+        assert_relative_eq!(
+            yade,
+            0.5 * 0.8 * 0.8 * (0.33333333333 * 1.2),
+            max_relative = 1e-14
+        );
     }
 
     #[test]
@@ -204,6 +208,10 @@ mod tests {
             max_relative = 1e-14
         );
         // With the far centres, Yade's value is the same to ~1e-5.
-        assert_relative_eq!(solid_volume_yade(&v), solid_volume_exact(&v), max_relative = 1e-4);
+        assert_relative_eq!(
+            solid_volume_yade(&v),
+            solid_volume_exact(&v),
+            max_relative = 1e-4
+        );
     }
 }

@@ -54,7 +54,11 @@ mod tests {
 
     /// Three equal spheres of radius 1 at the corners of an equilateral triangle of side s.
     fn equilateral(s: f64) -> [Vec3; 3] {
-        [[0.0, 0.0, 0.0], [s, 0.0, 0.0], [s / 2.0, s * 3f64.sqrt() / 2.0, 0.0]]
+        [
+            [0.0, 0.0, 0.0],
+            [s, 0.0, 0.0],
+            [s / 2.0, s * 3f64.sqrt() / 2.0, 0.0],
+        ]
     }
 
     #[test]
@@ -85,7 +89,11 @@ mod tests {
             (c, a, b, 0.3, 0.4, 0.55),
             (b, a, c, 0.55, 0.4, 0.3),
         ] {
-            assert_relative_eq!(inscribed_radius_yade(&p, rp, &q, rq, &s, rs), r, max_relative = 1e-13);
+            assert_relative_eq!(
+                inscribed_radius_yade(&p, rp, &q, rq, &s, rs),
+                r,
+                max_relative = 1e-13
+            );
         }
     }
 }

@@ -7,8 +7,8 @@
 //! throats or reservoirs.
 
 pub mod body_radius;
-pub mod exact;
 pub mod cell_volume;
+pub mod exact;
 pub mod inscribed_circle;
 pub mod msp;
 pub mod solid_angle;

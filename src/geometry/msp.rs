@@ -6,7 +6,7 @@
 //! pendular menisci have radius r.
 
 use super::inscribed_circle::inscribed_radius_for_msp;
-use super::vec3::{cross, dot, norm2, scale, sub, Vec3};
+use super::vec3::{cross, dot_eigen, norm2, norm2_eigen, scale, sub, Vec3};
 
 /// Which branch of Yade's decision tree gave the radius.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,17 +58,18 @@ pub struct MspTriangle {
 }
 
 impl MspTriangle {
-    /// Yade's quantities, in Yade's operation order.
+    /// Yade's quantities, in Yade's operation order (Eigen sums for the edge lengths and
+    /// angles, CGAL's for the facet area).
     pub fn new(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Self {
         let e = [
-            norm2(&sub(pb, pc)).sqrt(),
-            norm2(&sub(pc, pa)).sqrt(),
-            norm2(&sub(pb, pa)).sqrt(),
+            norm2_eigen(&sub(pb, pc)).sqrt(),
+            norm2_eigen(&sub(pc, pa)).sqrt(),
+            norm2_eigen(&sub(pb, pa)).sqrt(),
         ];
         let theta = [
-            (dot(&sub(pb, pa), &sub(pc, pa)) / (e[2] * e[1])).acos(),
-            (dot(&sub(pc, pb), &sub(pa, pb)) / (e[0] * e[2])).acos(),
-            (dot(&sub(pa, pc), &sub(pb, pc)) / (e[1] * e[0])).acos(),
+            (dot_eigen(&sub(pb, pa), &sub(pc, pa)) / (e[2] * e[1])).acos(),
+            (dot_eigen(&sub(pc, pb), &sub(pa, pb)) / (e[0] * e[2])).acos(),
+            (dot_eigen(&sub(pa, pc), &sub(pb, pc)) / (e[1] * e[0])).acos(),
         ];
         let s = scale(&cross(&sub(pa, pc), &sub(pb, pc)), 0.5);
         MspTriangle {
@@ -123,7 +124,13 @@ impl MspTriangle {
     /// absolute 1e-11 when all pairs touch or overlap.
     pub fn r_min(&self) -> f64 {
         let [ra, rb, rc] = self.r;
-        let g = |e: f64, p: f64, q: f64| if e - p - q > 0.0 { 0.5 * (e - p - q) } else { 0.0 };
+        let g = |e: f64, p: f64, q: f64| {
+            if e - p - q > 0.0 {
+                0.5 * (e - p - q)
+            } else {
+                0.0
+            }
+        };
         let g0 = g(self.e[0], rb, rc);
         let g1 = g(self.e[1], rc, ra);
         let g2 = g(self.e[2], ra, rb);
@@ -149,7 +156,10 @@ pub fn msp_yade(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> M
     } else if f_min > 0.0 {
         (r_min, MspBranch::Gap)
     } else {
-        (yade_bisection(&t, r_min, r_max, r_max * 1.0e-6), MspBranch::Bisect)
+        (
+            yade_bisection(&t, r_min, r_max, r_max * 1.0e-6),
+            MspBranch::Bisect,
+        )
     };
     Msp { radius, branch }
 }
@@ -178,7 +188,11 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn equilateral(s: f64) -> [Vec3; 3] {
-        [[0.0, 0.0, 0.0], [s, 0.0, 0.0], [s / 2.0, s * 3f64.sqrt() / 2.0, 0.0]]
+        [
+            [0.0, 0.0, 0.0],
+            [s, 0.0, 0.0],
+            [s / 2.0, s * 3f64.sqrt() / 2.0, 0.0],
+        ]
     }
 
     #[test]

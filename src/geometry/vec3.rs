@@ -61,3 +61,16 @@ pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 pub fn dist2(a: &Vec3, b: &Vec3) -> f64 {
     norm2(&sub(a, b))
 }
+
+/// `a·b` as Eigen 3 sums a fixed-size 3-vector: `a0·b0 + (a1·b1 + a2·b2)` (its unrolled
+/// reduction splits the range in halves). Yade's `Vector3r` arithmetic goes through this.
+#[inline]
+pub fn dot_eigen(a: &Vec3, b: &Vec3) -> f64 {
+    a[0] * b[0] + (a[1] * b[1] + a[2] * b[2])
+}
+
+/// `|a|²` in Eigen's summation order (see [`dot_eigen`]).
+#[inline]
+pub fn norm2_eigen(a: &Vec3) -> f64 {
+    a[0] * a[0] + (a[1] * a[1] + a[2] * a[2])
+}

@@ -10,7 +10,7 @@ mod build;
 mod io;
 
 pub use build::{build_network, NetworkError};
-pub use io::{write_network, NetworkFiles};
+pub use io::stage_network;
 
 use crate::profile::NetworkOptions;
 use crate::walls::Walls;

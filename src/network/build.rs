@@ -1,0 +1,267 @@
+//! Building the pore network from a packing (spec §1–§4).
+
+use super::{NetworkTimings, PoreNetwork, Reservoir, ReservoirFaces, ThroatMethod, FACET_VERTICES};
+use crate::geometry::body_radius::body_radius_yade;
+use crate::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
+use crate::geometry::exact::{body_radius_exact, msp_exact, msp_wall_facet};
+use crate::geometry::inscribed_circle::inscribed_radius_yade;
+use crate::geometry::msp::{msp_yade, MspBranch};
+use crate::geometry::CellVertex;
+use crate::packing::{Aabb, Packing};
+use crate::profile::{BodyRadiusMethod, MspSolver, NetworkOptions, WallThroatMethod};
+use crate::triangulation::{regular_triangulation, TriangulationError, INFINITE};
+use crate::walls::Walls;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Why a network could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum NetworkError {
+    #[error("triangulation: {0}")]
+    Triangulation(#[from] TriangulationError),
+    #[error("a cell has 4 wall vertices (the box is degenerate): cell {0}")]
+    FourWalls(usize),
+    #[error("reservoir faces must be two opposite faces of the box, got {0} and {1}")]
+    Faces(usize, usize),
+}
+
+/// Builds the network of `packing` in the box `bbox` (the spheres' extents when `None`, as
+/// Yade's `boundaryUseMaxMin`).
+///
+/// The six walls are Yade's fictitious spheres ([`Walls::yade`]); they are inserted before the
+/// spheres, then the spheres in file order, one by one, as Yade does, so the cell order and the
+/// vertex order inside each cell are Yade's. Body radii are computed only when
+/// `with_body_radius` (the drainage body criterion needs them); otherwise they are NaN.
+pub fn build_network(
+    packing: &Packing,
+    bbox: Option<Aabb>,
+    options: &NetworkOptions,
+    faces: ReservoirFaces,
+    with_body_radius: bool,
+) -> Result<PoreNetwork, NetworkError> {
+    if faces.wetting / 2 != faces.non_wetting / 2 || faces.wetting == faces.non_wetting {
+        return Err(NetworkError::Faces(faces.wetting, faces.non_wetting));
+    }
+    let n = packing.len();
+    let bbox = bbox.unwrap_or_else(|| packing.extents());
+    let walls = Walls::yade(&bbox);
+    let mut timings = NetworkTimings::default();
+
+    let t0 = Instant::now();
+    let mut points = Vec::with_capacity(n + 6);
+    let mut weights = Vec::with_capacity(n + 6);
+    let mut ids = Vec::with_capacity(n + 6);
+    for (k, w) in walls.0.iter().enumerate() {
+        points.push(w.center);
+        weights.push(w.radius * w.radius);
+        ids.push((n + k) as u32);
+    }
+    for (i, (c, &r)) in packing.centers.iter().zip(&packing.radii).enumerate() {
+        points.push([c.x, c.y, c.z]);
+        weights.push(r * r);
+        ids.push(i as u32);
+    }
+    let tri = regular_triangulation(&points, &weights, &ids)?;
+    timings.triangulation_s = t0.elapsed().as_secs_f64();
+
+    let vertex = |id: u32| -> CellVertex {
+        let id = id as usize;
+        if id >= n {
+            CellVertex::Wall(walls.0[id - n])
+        } else {
+            let c = packing.centers[id];
+            CellVertex::Sphere {
+                center: [c.x, c.y, c.z],
+                radius: packing.radii[id],
+            }
+        }
+    };
+    let cell_vertices = |c: usize| -> [CellVertex; 4] { tri.cells[c].map(vertex) };
+
+    // Counts, reservoirs, volumes.
+    let t1 = Instant::now();
+    let n_cells = tri.cells.len();
+    let pore_n_walls: Vec<u8> = tri
+        .cells
+        .iter()
+        .map(|c| c.iter().filter(|&&v| v as usize >= n).count() as u8)
+        .collect();
+    if let Some(c) = pore_n_walls.iter().position(|&k| k > 3) {
+        return Err(NetworkError::FourWalls(c));
+    }
+    let (w_id, nw_id) = ((n + faces.wetting) as u32, (n + faces.non_wetting) as u32);
+    let pore_reservoir: Vec<Reservoir> = tri
+        .cells
+        .iter()
+        .map(|c| {
+            if c.contains(&nw_id) {
+                Reservoir::NW
+            } else if c.contains(&w_id) {
+                Reservoir::W
+            } else {
+                Reservoir::None
+            }
+        })
+        .collect();
+    let exact_solid = options.body_radius == BodyRadiusMethod::Exact;
+    let volumes: Vec<(f64, f64)> = (0..n_cells)
+        .into_par_iter()
+        .map(|c| {
+            let v = cell_vertices(c);
+            let vol = cell_volume(&v, options.wall_volume_constants);
+            let solid = if exact_solid {
+                solid_volume_exact(&v)
+            } else {
+                solid_volume_yade(&v)
+            };
+            (vol, vol.abs() - solid.abs())
+        })
+        .collect();
+    let (pore_volume, pore_void_volume): (Vec<f64>, Vec<f64>) = volumes.into_iter().unzip();
+    timings.volumes_s = t1.elapsed().as_secs_f64();
+
+    // Body radii.
+    let t2 = Instant::now();
+    let pore_body_radius = if !with_body_radius {
+        vec![f64::NAN; n_cells]
+    } else {
+        match options.body_radius {
+            BodyRadiusMethod::YadeScan => yade_body_radii(n_cells, &cell_vertices),
+            BodyRadiusMethod::Exact => (0..n_cells)
+                .into_par_iter()
+                .map(|c| body_radius_exact(&cell_vertices(c)).radius)
+                .collect(),
+        }
+    };
+    timings.body_radius_s = t2.elapsed().as_secs_f64();
+
+    // Throats: one per facet shared by two finite cells, computed from the larger-id cell
+    // (Yade writes both sides while looping over cells in id order, so the last write wins).
+    let t3 = Instant::now();
+    let mut throat_pores = Vec::with_capacity(2 * n_cells);
+    let mut throat_facet = Vec::with_capacity(2 * n_cells);
+    let mut pore_throats = vec![[u32::MAX; 4]; n_cells];
+    for c in 0..n_cells {
+        for j in 0..4 {
+            let nb = tri.neighbors[c][j];
+            if nb != INFINITE && (nb as usize) < c {
+                let t = throat_pores.len() as u32;
+                throat_pores.push([nb, c as u32]);
+                throat_facet.push(j as u8);
+                pore_throats[c][j] = t;
+                let mirror = (0..4)
+                    .find(|&k| tri.neighbors[nb as usize][k] == c as u32)
+                    .expect("neighbour relation is symmetric");
+                pore_throats[nb as usize][mirror] = t;
+            }
+        }
+    }
+    let throats: Vec<(f64, ThroatMethod, f64)> = throat_pores
+        .par_iter()
+        .zip(&throat_facet)
+        .map(|(pores, &j)| {
+            let cell = cell_vertices(pores[1] as usize);
+            let facet = FACET_VERTICES[j as usize].map(|i| cell[i]);
+            throat_radius(&facet, options)
+        })
+        .collect();
+    let mut throat_entry_radius = Vec::with_capacity(throats.len());
+    let mut throat_method = Vec::with_capacity(throats.len());
+    let mut throat_msp_residual = Vec::with_capacity(throats.len());
+    for (r, m, res) in throats {
+        throat_entry_radius.push(r);
+        throat_method.push(m);
+        throat_msp_residual.push(res);
+    }
+    timings.throats_s = t3.elapsed().as_secs_f64();
+
+    Ok(PoreNetwork {
+        n_spheres: n,
+        walls: Some(walls),
+        options: Some(*options),
+        reservoir_faces: faces,
+        hidden: tri.hidden,
+        pore_vertices: tri.cells,
+        pore_neighbors: tri.neighbors,
+        pore_throats,
+        pore_n_walls,
+        pore_volume,
+        pore_void_volume,
+        pore_body_radius,
+        pore_reservoir,
+        throat_pores,
+        throat_facet,
+        throat_entry_radius,
+        throat_method,
+        throat_msp_residual,
+        timings,
+    })
+}
+
+/// Yade's grid-scan body radii, in parallel. Yade keeps the sign of the first determinant
+/// across cells, which matters only when a cell's first determinant is exactly 0: those cells
+/// are recomputed in a sequential pass with the sign their predecessor in cell order left.
+fn yade_body_radii(
+    n_cells: usize,
+    cell_vertices: &(dyn Fn(usize) -> [CellVertex; 4] + Sync),
+) -> Vec<f64> {
+    let mut scans: Vec<_> = (0..n_cells)
+        .into_par_iter()
+        .map(|c| body_radius_yade(&cell_vertices(c), false))
+        .collect();
+    let mut carried = false; // Yade's initial value of `initialSign`
+    for c in 0..n_cells {
+        if scans[c].inherited && carried {
+            scans[c] = body_radius_yade(&cell_vertices(c), carried);
+        }
+        carried = scans[c].sign;
+    }
+    scans.into_iter().map(|s| s.radius).collect()
+}
+
+/// Entry radius, method and MS-P residual of one throat from its three vertices in facet order.
+fn throat_radius(facet: &[CellVertex; 3], options: &NetworkOptions) -> (f64, ThroatMethod, f64) {
+    let has_wall = facet.iter().any(|v| v.is_wall());
+    if has_wall {
+        match options.wall_throats {
+            WallThroatMethod::InscribedHugeSpheres => {
+                let [a, b, c] = facet;
+                let r = inscribed_radius_yade(
+                    &a.point(),
+                    a.radius(),
+                    &b.point(),
+                    b.radius(),
+                    &c.point(),
+                    c.radius(),
+                );
+                // Yade's computeEffectiveRadius maps negative radii to 0 and 2PFV takes |·|.
+                let r = if r < 0.0 { 0.0 } else { r };
+                (r, ThroatMethod::Inscribed, f64::NAN)
+            }
+            WallThroatMethod::MspPlanes => {
+                let m = msp_wall_facet(facet);
+                (m.radius, ThroatMethod::MspPlane, m.residual)
+            }
+        }
+    } else {
+        let [a, b, c] = facet;
+        let (pa, pb, pc) = (a.point(), b.point(), c.point());
+        let (ra, rb, rc) = (a.radius(), b.radius(), c.radius());
+        let (radius, branch, residual) = match options.msp_solver {
+            MspSolver::YadeBisection => {
+                let m = msp_yade(&pa, ra, &pb, rb, &pc, rc);
+                (m.radius, m.branch, f64::NAN)
+            }
+            MspSolver::Converged => {
+                let m = msp_exact(&pa, ra, &pb, rb, &pc, rc);
+                (m.radius, m.branch, m.residual)
+            }
+        };
+        let method = match branch {
+            MspBranch::Rmax => ThroatMethod::MspRmax,
+            MspBranch::Gap => ThroatMethod::MspGap,
+            MspBranch::Bisect => ThroatMethod::MspBisect,
+        };
+        (radius, method, residual)
+    }
+}
