@@ -21,6 +21,43 @@ struct Cli {
 enum Commands {
     /// Build the pore network of a packing: pores.csv, throats.csv, run.json.
     Network(NetworkArgs),
+    /// Generate a dense random packing in a box (cloud, compaction, REFD, stabilisation):
+    /// the packing file and a run.json beside it.
+    Pack(PackArgs),
+}
+
+#[derive(Args)]
+#[command(group(clap::ArgGroup::new("target").args(["porosity", "stress"])))]
+struct PackArgs {
+    /// Number of spheres.
+    #[arg(long)]
+    n: usize,
+    /// Particle-size distribution `d0,d1,...:c0,c1,...` (diameters and cumulative fractions
+    /// from 0 to 1); default: the seed's Table 1 by mass.
+    #[arg(long)]
+    psd: Option<String>,
+    /// The PSD fractions are by number, not by mass.
+    #[arg(long)]
+    psd_by_number: bool,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Target box porosity, reached by lowering the contact friction at 1e5 Pa (default 0.34).
+    #[arg(long)]
+    porosity: Option<f64>,
+    /// Compact to this confining stress (Pa, compressive positive) at a fixed friction
+    /// (`--friction`, default 15° as Yade's example), whatever porosity results.
+    #[arg(long)]
+    stress: Option<f64>,
+    /// Initial (compaction) friction angle in degrees.
+    #[arg(long)]
+    friction: Option<f64>,
+    /// Packing file to write (Yade text format).
+    #[arg(long)]
+    out: PathBuf,
+    /// Report file (default: run.json beside the packing file).
+    #[arg(long)]
+    report: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -40,6 +77,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Commands::Network(a) => network(a),
+        Commands::Pack(a) => pack(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -86,5 +124,114 @@ fn network(a: NetworkArgs) -> Result<()> {
         "wrote {}/{{pores.csv,throats.csv,run.json}}",
         a.out.display()
     );
+    Ok(())
+}
+
+fn parse_psd(text: &str, by_number: bool) -> Result<twophase::packing::Psd> {
+    let (sizes, fractions) = text
+        .split_once(':')
+        .ok_or_else(|| anyhow::anyhow!("--psd {text:?}: expected `d0,d1,...:c0,c1,...`"))?;
+    let list = |t: &str| -> Result<Vec<f64>> {
+        t.split(',')
+            .map(|x| {
+                x.trim()
+                    .parse::<f64>()
+                    .map_err(|e| anyhow::anyhow!("--psd: {x:?}: {e}"))
+            })
+            .collect()
+    };
+    let psd = twophase::packing::Psd {
+        sizes: list(sizes)?,
+        cumulative: list(fractions)?,
+        by_mass: !by_number,
+    };
+    psd.validate()?;
+    Ok(psd)
+}
+
+fn pack(a: PackArgs) -> Result<()> {
+    use twophase::packing::{generate_packing, GenerateParams, PackingTarget};
+    let mut p = GenerateParams {
+        n: a.n,
+        seed: a.seed,
+        ..GenerateParams::default()
+    };
+    if let Some(text) = &a.psd {
+        p.psd = parse_psd(text, a.psd_by_number)?;
+    } else if a.psd_by_number {
+        p.psd.by_mass = false;
+    }
+    if let Some(s) = a.stress {
+        p.confining_stress = s;
+        p.target = PackingTarget::FixedFriction;
+    }
+    if let Some(t) = a.porosity {
+        p.target = PackingTarget::Porosity(t);
+    }
+    if let Some(f) = a.friction {
+        p.initial_friction_deg = Some(f);
+    }
+    let (packing, report) = generate_packing(&p)?;
+    let header = format!(
+        "twophase {} pack: n={} seed={} porosity={:.6} mean_stress={:.6e}",
+        env!("CARGO_PKG_VERSION"),
+        report.n,
+        report.seed,
+        report.porosity,
+        report.mean_stress
+    );
+    twophase::packing::write_packing(&a.out, &packing, &header)?;
+    let report_path = a.report.clone().unwrap_or_else(|| {
+        a.out
+            .parent()
+            .map(|d| d.join("run.json"))
+            .unwrap_or_else(|| PathBuf::from("run.json"))
+    });
+    let json = serde_json::json!({
+        "program": "twophase",
+        "version": env!("CARGO_PKG_VERSION"),
+        "stage": "pack",
+        "command": twophase::output::command_line(),
+        "date": twophase::output::utc_now(),
+        "packing": a.out.display().to_string(),
+        "porosity": report.porosity,
+        "mean_stress": report.mean_stress,
+        "unbalanced_force": report.unbalanced_force,
+        "iterations": report.iterations,
+        "seconds": report.seconds,
+        "psd": report.psd,
+        "report": report,
+        "params": p,
+    });
+    twophase::output::write_atomic(
+        &report_path,
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    println!(
+        "{} spheres, porosity {:.4}, mean stress {:.4e} Pa, unbalanced {:.2e}, {} iterations, {:.1} s",
+        report.n,
+        report.porosity,
+        report.mean_stress,
+        report.unbalanced_force,
+        report.iterations,
+        report.seconds
+    );
+    for c in &report.psd {
+        println!(
+            "  d {:.3}–{:.3}: {:.2} % (target {:.2} %), {} spheres",
+            c.d_min,
+            c.d_max,
+            100.0 * c.achieved_fraction,
+            100.0 * c.target_fraction,
+            c.count
+        );
+    }
+    for s in &report.stages {
+        println!(
+            "  {}: {} iterations, {:.1} s, porosity {:.4}, friction {:.3}°",
+            s.name, s.iterations, s.seconds, s.porosity, s.friction_deg
+        );
+    }
+    println!("wrote {} and {}", a.out.display(), report_path.display());
     Ok(())
 }

@@ -25,10 +25,16 @@ pub struct ContactState {
     pub normal: V3,
     /// Penetration depth of the last step (> 0 when overlapping).
     pub penetration: f64,
-    /// Normal force `kn · max(un, 0) · n` of the last step (Yade's `normalForce`).
-    pub normal_force: V3,
     /// Incremental shear force (Yade's `shearForce`), in the tangent plane.
     pub shear_force: V3,
+}
+
+impl ContactState {
+    /// Normal force `kn · max(un, 0) · n` of the last step (Yade's `normalForce`).
+    #[inline]
+    pub fn normal_force(&self) -> V3 {
+        self.normal * (self.phys.kn * self.penetration.max(0.0))
+    }
 }
 
 /// Kinematics of one body at the current step: velocities are those of the leapfrog half step.
@@ -73,7 +79,8 @@ fn rotation_axes(state: &ContactState, new_normal: &V3, w1: &V3, w2: &V3, dt: f6
 /// `α = (r1 + r2)/(r1 + r2 − un)` and takes the rotational part at the full radii.
 ///
 /// Returns `None` when an inactive pair does not touch (`(r1 + r2)² < d²`); an active pair always
-/// gets a geometry (the law erases it when `un < 0`).
+/// gets a geometry (the law erases it when `un < 0`). With `with_shear` false (a frictionless
+/// contact, whose shear force is always zero) the rotation and shear terms are left at zero.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn sphere_sphere_geometry(
@@ -85,6 +92,7 @@ pub fn sphere_sphere_geometry(
     r2: f64,
     k2: &Kinematics,
     dt: f64,
+    with_shear: bool,
 ) -> Option<ScGeom> {
     let branch = x2 - x1;
     let dist2 = branch.norm_squared();
@@ -95,10 +103,24 @@ pub fn sphere_sphere_geometry(
         }
     }
     let dist = dist2.sqrt();
-    let normal = branch / dist;
+    let inv_dist = 1.0 / dist;
+    let normal = branch * inv_dist;
     let penetration = r1 + r2 - dist;
-    let (orthonormal_axis, twist_axis) = rotation_axes(state, &normal, &k1.ang_vel, &k2.ang_vel, dt);
-    let alpha = (r1 + r2) / (r1 + r2 - penetration);
+    if !with_shear {
+        return Some(ScGeom {
+            normal,
+            penetration,
+            orthonormal_axis: V3::zeros(),
+            twist_axis: V3::zeros(),
+            shear_increment: V3::zeros(),
+            lever1: r1 - 0.5 * penetration,
+            lever2: r2 - 0.5 * penetration,
+        });
+    }
+    let (orthonormal_axis, twist_axis) =
+        rotation_axes(state, &normal, &k1.ang_vel, &k2.ang_vel, dt);
+    // α = (r1 + r2)/(r1 + r2 − un), and r1 + r2 − un is the distance
+    let alpha = (r1 + r2) * inv_dist;
     let mut rel = (k2.vel - k1.vel) * alpha + k2.ang_vel.cross(&(normal * -r2))
         - k1.ang_vel.cross(&(normal * r1));
     rel -= normal * normal.dot(&rel);
@@ -140,6 +162,7 @@ pub fn wall_sphere_geometry(
     r: f64,
     k: &Kinematics,
     dt: f64,
+    with_shear: bool,
 ) -> Option<ScGeom> {
     let distance = wall.inward * (x[wall.axis] - wall.position);
     let penetration = r - distance;
@@ -148,9 +171,21 @@ pub fn wall_sphere_geometry(
     }
     let mut normal = V3::zeros();
     normal[wall.axis] = wall.inward;
-    let (orthonormal_axis, twist_axis) = rotation_axes(state, &normal, &V3::zeros(), &k.ang_vel, dt);
     // contact point relative to the sphere centre: −(r − un/2)·n
     let lever = r - 0.5 * penetration;
+    if !with_shear {
+        return Some(ScGeom {
+            normal,
+            penetration,
+            orthonormal_axis: V3::zeros(),
+            twist_axis: V3::zeros(),
+            shear_increment: V3::zeros(),
+            lever1: lever,
+            lever2: lever,
+        });
+    }
+    let (orthonormal_axis, twist_axis) =
+        rotation_axes(state, &normal, &V3::zeros(), &k.ang_vel, dt);
     let c2x = normal * -lever;
     let mut wall_vel = V3::zeros();
     wall_vel[wall.axis] = wall.velocity;
@@ -202,6 +237,19 @@ pub fn cundall_strack(
     }
     let phys = state.phys;
     let normal_force = geom.normal * (phys.kn * geom.penetration.max(0.0));
+    state.normal = geom.normal;
+    state.penetration = geom.penetration;
+    if phys.tan_phi == 0.0 {
+        // Coulomb limit zero: Yade scales any trial shear force to nothing
+        state.shear_force = V3::zeros();
+        let force = -normal_force;
+        let nxf = geom.normal.cross(&force);
+        return Some(ContactForce {
+            force,
+            torque1: nxf * geom.lever1,
+            torque2: nxf * geom.lever2,
+        });
+    }
     let mut shear = state.shear_force;
     shear -= shear.cross(&geom.orthonormal_axis);
     shear -= shear.cross(&geom.twist_axis);
@@ -209,11 +257,13 @@ pub fn cundall_strack(
     let max_fs = normal_force.norm_squared() * phys.tan_phi * phys.tan_phi;
     let fs2 = shear.norm_squared();
     if fs2 > max_fs {
-        shear *= max_fs.sqrt() / fs2.sqrt();
+        if max_fs == 0.0 {
+            // frictionless (or unloaded) contact: Yade's ratio is 0
+            shear = V3::zeros();
+        } else {
+            shear *= (max_fs / fs2).sqrt();
+        }
     }
-    state.normal = geom.normal;
-    state.penetration = geom.penetration;
-    state.normal_force = normal_force;
     state.shear_force = shear;
     let force = -normal_force - shear;
     let nxf = geom.normal.cross(&force);
@@ -253,6 +303,7 @@ mod tests {
             1.0,
             &still(),
             1e-3,
+            true,
         );
         assert!(g.is_none());
     }
@@ -269,6 +320,7 @@ mod tests {
             1.0,
             &still(),
             1e-3,
+            true,
         )
         .unwrap();
         assert_relative_eq!(g.penetration, 0.01, max_relative = 1e-12);
@@ -291,20 +343,29 @@ mod tests {
             ang_vel: V3::zeros(),
         };
         // first step: the shear force is −ks·Δu on the stored (body-1) convention
-        let g = sphere_sphere_geometry(&s, &x1, 1.0, &still(), &x2, 1.0, &k2, dt).unwrap();
+        let g = sphere_sphere_geometry(&s, &x1, 1.0, &still(), &x2, 1.0, &k2, dt, true).unwrap();
         let alpha = 2.0 / 1.99;
         let f = cundall_strack(&mut s, &g, phys).unwrap();
-        assert_relative_eq!(s.shear_force[1], -4e5 * v * alpha * dt, max_relative = 1e-12);
+        assert_relative_eq!(
+            s.shear_force[1],
+            -4e5 * v * alpha * dt,
+            max_relative = 1e-12
+        );
         // body 1 is dragged along +y by body 2
         assert!(f.force[1] > 0.0);
         // torque on body 1 about z: lever (r1 − un/2) along +x times force +y → +z
-        assert_relative_eq!(f.torque1[2], (1.0 - 0.005) * f.force[1], max_relative = 1e-12);
+        assert_relative_eq!(
+            f.torque1[2],
+            (1.0 - 0.005) * f.force[1],
+            max_relative = 1e-12
+        );
         // keep sliding: the shear force saturates at tan φ · |Fn|
         for _ in 0..10_000 {
-            let g = sphere_sphere_geometry(&s, &x1, 1.0, &still(), &x2, 1.0, &k2, dt).unwrap();
+            let g =
+                sphere_sphere_geometry(&s, &x1, 1.0, &still(), &x2, 1.0, &k2, dt, true).unwrap();
             cundall_strack(&mut s, &g, phys).unwrap();
         }
-        let fnorm = s.normal_force.norm();
+        let fnorm = s.normal_force().norm();
         assert_relative_eq!(s.shear_force.norm(), 0.5 * fnorm, max_relative = 1e-12);
     }
 
@@ -326,6 +387,7 @@ mod tests {
             1.0,
             &still(),
             dt,
+            true,
         )
         .unwrap();
         cundall_strack(&mut s, &g, phys).unwrap();
@@ -343,8 +405,8 @@ mod tests {
                 vel: t * (omega * 1.99),
                 ang_vel: V3::new(0.0, 0.0, omega),
             };
-            let g =
-                sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &spin, &x2, 1.0, &k2, dt).unwrap();
+            let g = sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &spin, &x2, 1.0, &k2, dt, true)
+                .unwrap();
             cundall_strack(&mut s, &g, phys).unwrap();
         }
         let t = V3::new(-theta.sin(), theta.cos(), 0.0);
@@ -357,8 +419,18 @@ mod tests {
     fn twist_rotates_shear_about_the_normal() {
         let mut s = ContactState::default();
         let x2 = V3::new(1.99, 0.0, 0.0);
-        let g = sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &still(), &x2, 1.0, &still(), 1.0)
-            .unwrap();
+        let g = sphere_sphere_geometry(
+            &s,
+            &V3::zeros(),
+            1.0,
+            &still(),
+            &x2,
+            1.0,
+            &still(),
+            1.0,
+            true,
+        )
+        .unwrap();
         cundall_strack(&mut s, &g, phys).unwrap();
         s.shear_force = V3::new(0.0, 100.0, 0.0);
         // both spheres spin about the normal (x): no slip, the shear force turns with them
@@ -367,7 +439,7 @@ mod tests {
             vel: V3::zeros(),
             ang_vel: V3::new(w, 0.0, 0.0),
         };
-        let g = sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &k, &x2, 1.0, &k, 1.0).unwrap();
+        let g = sphere_sphere_geometry(&s, &V3::zeros(), 1.0, &k, &x2, 1.0, &k, 1.0, true).unwrap();
         cundall_strack(&mut s, &g, phys).unwrap();
         // Fs −= Fs × (w n): y-component force turns towards +z
         assert_relative_eq!(s.shear_force[2], 100.0 * w, max_relative = 1e-12);
@@ -385,6 +457,7 @@ mod tests {
             1.0,
             &still(),
             1.0,
+            true,
         )
         .unwrap();
         cundall_strack(&mut s, &g, phys).unwrap();
@@ -397,6 +470,7 @@ mod tests {
             1.0,
             &still(),
             1.0,
+            true,
         )
         .expect("an active contact always gets a geometry");
         assert!(cundall_strack(&mut s, &g, phys).is_none());
@@ -412,12 +486,13 @@ mod tests {
             position: 10.0,
             velocity: 0.0,
         };
-        let g = wall_sphere_geometry(&s, &wall, &V3::new(1.0, 2.0, 9.6), 0.5, &still(), 1.0)
+        let g = wall_sphere_geometry(&s, &wall, &V3::new(1.0, 2.0, 9.6), 0.5, &still(), 1.0, true)
             .unwrap();
         assert_relative_eq!(g.penetration, 0.1, max_relative = 1e-12);
         assert_eq!(g.normal, V3::new(0.0, 0.0, -1.0));
         assert_relative_eq!(g.lever2, 0.45, max_relative = 1e-12);
-        let far = wall_sphere_geometry(&s, &wall, &V3::new(1.0, 2.0, 9.4), 0.5, &still(), 1.0);
+        let far =
+            wall_sphere_geometry(&s, &wall, &V3::new(1.0, 2.0, 9.4), 0.5, &still(), 1.0, true);
         assert!(far.is_none());
     }
 
@@ -439,7 +514,8 @@ mod tests {
             vel: V3::new(w * lever, 0.0, 0.0),
             ang_vel: V3::new(0.0, w, 0.0),
         };
-        let g = wall_sphere_geometry(&s, &wall, &V3::new(0.0, 0.0, r - pen), r, &k, 1e-3).unwrap();
+        let g = wall_sphere_geometry(&s, &wall, &V3::new(0.0, 0.0, r - pen), r, &k, 1e-3, true)
+            .unwrap();
         assert!(g.shear_increment.norm() < 1e-15);
     }
 }

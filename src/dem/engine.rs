@@ -175,7 +175,9 @@ impl Dem {
             ));
         }
         if !(wall_material.young > 0.0) {
-            return Err(DemError::InvalidScene("wall material needs young > 0".into()));
+            return Err(DemError::InvalidScene(
+                "wall material needs young > 0".into(),
+            ));
         }
         let radius = packing.radii.clone();
         // utils.sphere: V = 4/3 π r³, m = ρ V, I = 2/5 m r²
@@ -312,6 +314,10 @@ impl Dem {
     pub fn rebuilds(&self) -> u64 {
         self.rebuilds
     }
+    /// Number of sphere–sphere and sphere–wall pairs in the Verlet list.
+    pub fn pair_counts(&self) -> (usize, usize) {
+        (self.pair_keys.len(), self.wall_keys.len())
+    }
     /// The current packing (centres and radii).
     pub fn to_packing(&self) -> Packing {
         Packing::new(self.pos.clone(), self.radius.clone())
@@ -332,7 +338,9 @@ impl Dem {
     }
     /// Box sides (width, height, depth) between the walls.
     pub fn box_size(&self) -> [f64; 3] {
-        std::array::from_fn(|a| self.walls[2 * a + 1].plane.position - self.walls[2 * a].plane.position)
+        std::array::from_fn(|a| {
+            self.walls[2 * a + 1].plane.position - self.walls[2 * a].plane.position
+        })
     }
     /// Logarithmic strain per axis `ln(L/L0)` (Yade's `triax.strain`, extension positive).
     pub fn strain(&self) -> [f64; 3] {
@@ -406,7 +414,7 @@ impl Dem {
         let mut count = 0usize;
         for c in self.pair_state.iter().chain(&self.wall_state) {
             if c.active {
-                sum_contact += (c.normal_force + c.shear_force).norm();
+                sum_contact += (c.normal_force() + c.shear_force).norm();
                 count += 1;
             }
         }
@@ -668,13 +676,19 @@ impl Dem {
 
     // ---------------------------------------------------------------- 2. forces
 
+    /// Contact forces and torques of this step, with the permanent forces, per sphere and wall.
+    ///
+    /// Serial: each contact adds its force to its two bodies as it is computed, in pair order,
+    /// then the wall contacts in (sphere, wall) order. Parallel: contacts are computed into a
+    /// buffer, then every body sums its own contributions in the same order. Both add the same
+    /// numbers in the same order from +0, so they give the same bits.
     fn compute_forces(&mut self) {
         let dt = self.dt;
         let parallel = self.parallel();
         let (pos, vel, ang_vel, radius) = (&self.pos, &self.vel, &self.ang_vel, &self.radius);
         let (ms, mw) = (self.sphere_material, self.wall_material);
         let pair_keys = &self.pair_keys;
-        let pair_kernel = |p: usize, state: &mut ContactState, out: &mut ContactForce| {
+        let pair_kernel = |p: usize, state: &mut ContactState| -> Option<ContactForce> {
             let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
             let k1 = Kinematics {
                 vel: vel[i],
@@ -684,85 +698,108 @@ impl Dem {
                 vel: vel[j],
                 ang_vel: ang_vel[j],
             };
-            let geom =
-                sphere_sphere_geometry(state, &pos[i], radius[i], &k1, &pos[j], radius[j], &k2, dt);
-            *out = geom
-                .and_then(|g| {
-                    cundall_strack(state, &g, || contact_physics(&ms, radius[i], &ms, radius[j]))
-                })
-                .unwrap_or_default();
+            let with_shear = if state.active {
+                state.phys.tan_phi != 0.0
+            } else {
+                ms.friction_angle != 0.0
+            };
+            let g = sphere_sphere_geometry(
+                state, &pos[i], radius[i], &k1, &pos[j], radius[j], &k2, dt, with_shear,
+            )?;
+            cundall_strack(state, &g, || {
+                contact_physics(&ms, radius[i], &ms, radius[j])
+            })
         };
-        if parallel {
-            self.pair_state
-                .par_iter_mut()
-                .zip(self.pair_out.par_iter_mut())
-                .enumerate()
-                .with_min_len(512)
-                .for_each(|(p, (s, o))| pair_kernel(p, s, o));
-        } else {
-            for (p, (s, o)) in self.pair_state.iter_mut().zip(self.pair_out.iter_mut()).enumerate() {
-                pair_kernel(p, s, o);
-            }
-        }
         let walls = &self.walls;
-        for ((key, state), out) in self
-            .wall_keys
-            .iter()
-            .zip(self.wall_state.iter_mut())
-            .zip(self.wall_out.iter_mut())
-        {
+        let wall_kernel = |key: &(u32, u8), state: &mut ContactState| -> Option<ContactForce> {
             let i = key.0 as usize;
             let plane = &walls[key.1 as usize].plane;
             let k = Kinematics {
                 vel: vel[i],
                 ang_vel: ang_vel[i],
             };
-            let geom = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt);
-            *out = geom
-                .and_then(|g| {
-                    cundall_strack(state, &g, || contact_physics(&mw, radius[i], &ms, radius[i]))
-                })
-                .unwrap_or_default();
-        }
-        // gather per sphere, in a fixed order: sphere pairs by index, then wall pairs
-        let (incident_start, incident, pair_out) = (&self.incident_start, &self.incident, &self.pair_out);
-        let (wall_start, wall_out) = (&self.wall_start, &self.wall_out);
-        let (perm_force, perm_torque) = (&self.perm_force, &self.perm_torque);
-        let gather = |b: usize, f: &mut V3, t: &mut V3| {
-            let mut force = V3::zeros();
-            let mut torque = V3::zeros();
-            for &e in &incident[incident_start[b] as usize..incident_start[b + 1] as usize] {
-                let c = &pair_out[(e >> 1) as usize];
-                if e & 1 == 0 {
-                    force += c.force;
-                    torque += c.torque1;
-                } else {
-                    force -= c.force;
-                    torque += c.torque2;
-                }
-            }
-            for c in &wall_out[wall_start[b] as usize..wall_start[b + 1] as usize] {
-                force -= c.force;
-                torque += c.torque2;
-            }
-            *f = force + perm_force[b];
-            *t = torque + perm_torque[b];
+            let with_shear = if state.active {
+                state.phys.tan_phi != 0.0
+            } else {
+                ms.friction_angle.min(mw.friction_angle) != 0.0
+            };
+            let g = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt, with_shear)?;
+            cundall_strack(state, &g, || {
+                contact_physics(&mw, radius[i], &ms, radius[i])
+            })
         };
+        let mut wall_force = [V3::zeros(); 6];
         if parallel {
+            self.pair_state
+                .par_iter_mut()
+                .zip(self.pair_out.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .for_each(|(p, (s, o))| *o = pair_kernel(p, s).unwrap_or_default());
+            for ((key, state), out) in self
+                .wall_keys
+                .iter()
+                .zip(self.wall_state.iter_mut())
+                .zip(self.wall_out.iter_mut())
+            {
+                *out = wall_kernel(key, state).unwrap_or_default();
+                wall_force[key.1 as usize] += out.force;
+            }
+            let (incident_start, incident, pair_out) =
+                (&self.incident_start, &self.incident, &self.pair_out);
+            let (wall_start, wall_out) = (&self.wall_start, &self.wall_out);
+            let (perm_force, perm_torque) = (&self.perm_force, &self.perm_torque);
             self.force
                 .par_iter_mut()
                 .zip(self.torque.par_iter_mut())
                 .enumerate()
                 .with_min_len(512)
-                .for_each(|(b, (f, t))| gather(b, f, t));
+                .for_each(|(b, (f, t))| {
+                    let mut force = V3::zeros();
+                    let mut torque = V3::zeros();
+                    for &e in &incident[incident_start[b] as usize..incident_start[b + 1] as usize]
+                    {
+                        let c = &pair_out[(e >> 1) as usize];
+                        if e & 1 == 0 {
+                            force += c.force;
+                            torque += c.torque1;
+                        } else {
+                            force -= c.force;
+                            torque += c.torque2;
+                        }
+                    }
+                    for c in &wall_out[wall_start[b] as usize..wall_start[b + 1] as usize] {
+                        force -= c.force;
+                        torque += c.torque2;
+                    }
+                    *f = force + perm_force[b];
+                    *t = torque + perm_torque[b];
+                });
         } else {
-            for (b, (f, t)) in self.force.iter_mut().zip(self.torque.iter_mut()).enumerate() {
-                gather(b, f, t);
+            let (force, torque) = (&mut self.force, &mut self.torque);
+            force.iter_mut().for_each(|f| *f = V3::zeros());
+            torque.iter_mut().for_each(|t| *t = V3::zeros());
+            for (p, state) in self.pair_state.iter_mut().enumerate() {
+                if let Some(c) = pair_kernel(p, state) {
+                    let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
+                    force[i] += c.force;
+                    torque[i] += c.torque1;
+                    force[j] -= c.force;
+                    torque[j] += c.torque2;
+                }
             }
-        }
-        let mut wall_force = [V3::zeros(); 6];
-        for (key, c) in self.wall_keys.iter().zip(&self.wall_out) {
-            wall_force[key.1 as usize] += c.force;
+            for (key, state) in self.wall_keys.iter().zip(self.wall_state.iter_mut()) {
+                if let Some(c) = wall_kernel(key, state) {
+                    let i = key.0 as usize;
+                    force[i] -= c.force;
+                    torque[i] += c.torque2;
+                    wall_force[key.1 as usize] += c.force;
+                }
+            }
+            for b in 0..force.len() {
+                force[b] += self.perm_force[b];
+                torque[b] += self.perm_torque[b];
+            }
         }
         for (w, f) in self.walls.iter_mut().zip(wall_force) {
             w.force = f + w.perm_force;
@@ -791,13 +828,13 @@ impl Dem {
             k_r[b] += rdiag * (r * r);
         };
         for (&(i, j), c) in self.pair_keys.iter().zip(&self.pair_state) {
-            if c.active && c.normal_force.norm_squared() != 0.0 {
+            if c.active && c.penetration > 0.0 {
                 add(i as usize, c, self.radius[i as usize]);
                 add(j as usize, c, self.radius[j as usize]);
             }
         }
         for (&(i, _), c) in self.wall_keys.iter().zip(&self.wall_state) {
-            if c.active && c.normal_force.norm_squared() != 0.0 {
+            if c.active && c.penetration > 0.0 {
                 add(i as usize, c, self.radius[i as usize]);
             }
         }
@@ -840,7 +877,7 @@ impl Dem {
         if self.iter % self.control.stiffness_interval == 0 || self.iter < 100 {
             let mut k = [0.0; 6];
             for (key, c) in self.wall_keys.iter().zip(&self.wall_state) {
-                if c.active && c.normal_force.norm() != 0.0 {
+                if c.active && c.penetration > 0.0 {
                     k[key.1 as usize] += c.phys.kn;
                 }
             }
@@ -880,7 +917,8 @@ impl Dem {
                 WallMode::Velocity(v) => w.plane.velocity = v,
                 WallMode::StrainRate(rate) => {
                     let target = -inward * 0.5 * rate * size[axis];
-                    w.plane.velocity += (target - w.plane.velocity) * (1.0 - self.control.strain_damping);
+                    w.plane.velocity +=
+                        (target - w.plane.velocity) * (1.0 - self.control.strain_damping);
                 }
                 WallMode::Stress(goal) => {
                     let area = size[(axis + 1) % 3] * size[(axis + 2) % 3];

@@ -11,7 +11,12 @@ use rayon::prelude::*;
 type V3 = Vector3<f64>;
 
 /// Sphere pairs `(i, j)`, `i < j`, whose gap is below the skin: `|x_j − x_i| < r_i + r_j + skin`.
-pub(crate) fn sphere_pairs(pos: &[V3], radius: &[f64], skin: f64, parallel: bool) -> Vec<(u32, u32)> {
+pub(crate) fn sphere_pairs(
+    pos: &[V3],
+    radius: &[f64],
+    skin: f64,
+    parallel: bool,
+) -> Vec<(u32, u32)> {
     let n = pos.len();
     if n < 2 {
         return Vec::new();

@@ -50,7 +50,9 @@ pub enum GenerateError {
     InvalidPsd(String),
     #[error("invalid parameters: {0}")]
     InvalidParams(String),
-    #[error("could not place {n} spheres in the cloud box even at solid fraction {solid_fraction:.3}")]
+    #[error(
+        "could not place {n} spheres in the cloud box even at solid fraction {solid_fraction:.3}"
+    )]
     Cloud { n: usize, solid_fraction: f64 },
     #[error("target porosity {target} not reached: {achieved:.4} with friction {friction_deg:.3}° (the lowest this procedure reaches for this N and box)")]
     PorosityUnreachable {
@@ -86,7 +88,10 @@ impl Psd {
         }
         for k in 0..s.len() {
             if !(s[k] > 0.0) || !s[k].is_finite() {
-                return Err(GenerateError::InvalidPsd(format!("size {} must be > 0", s[k])));
+                return Err(GenerateError::InvalidPsd(format!(
+                    "size {} must be > 0",
+                    s[k]
+                )));
             }
             if k > 0 && (s[k] < s[k - 1] || c[k] < c[k - 1]) {
                 return Err(GenerateError::InvalidPsd(format!(
@@ -219,6 +224,58 @@ pub enum PackingTarget {
     FixedFriction,
 }
 
+/// Which porosity the target refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum PorosityMeasure {
+    /// `(V_box − ΣV_i)/V_box` between the walls (Yade's `triax.porosity`). Includes the loose
+    /// layers along the walls, so it is 0.03–0.05 above the bulk value at N ≤ 5000.
+    Box,
+    /// The porosity of the box shrunk by `margin` largest PSD diameters on every side, with the
+    /// spheres cut by its faces counted for their part inside: the bulk porosity, free of the
+    /// wall layers, which is what a porosity quoted for a granular material means.
+    Interior { margin: f64 },
+}
+
+impl Default for PorosityMeasure {
+    fn default() -> Self {
+        PorosityMeasure::Interior { margin: 1.0 }
+    }
+}
+
+/// The porosity of `packing` in `bbox` by `measure`; `d_max` is the current largest PSD
+/// diameter (the margin unit).
+pub fn measure_porosity(
+    packing: &Packing,
+    bbox: &Aabb,
+    measure: PorosityMeasure,
+    d_max: f64,
+) -> f64 {
+    match measure {
+        PorosityMeasure::Box => 1.0 - packing.solid_volume() / bbox.volume(),
+        PorosityMeasure::Interior { margin } => super::porosity::region_porosity(
+            packing,
+            &super::porosity::shrink(bbox, margin * d_max),
+        ),
+    }
+}
+
+/// Friction angle (degrees) expected to give `porosity` (interior measure) at 1e5 Pa with the
+/// default material: measured on 1000-sphere packings of the default PSD (0° → 0.342,
+/// 5° → 0.367, 15° → 0.386); a first guess that REFD refines from above.
+pub fn friction_guess(porosity: f64) -> f64 {
+    const TABLE: [(f64, f64); 4] = [(0.345, 0.0), (0.367, 5.0), (0.386, 15.0), (0.40, 30.0)];
+    if porosity <= TABLE[0].0 {
+        return 0.0;
+    }
+    for w in TABLE.windows(2) {
+        let ((p0, f0), (p1, f1)) = (w[0], w[1]);
+        if porosity <= p1 {
+            return f0 + (porosity - p0) / (p1 - p0) * (f1 - f0);
+        }
+    }
+    TABLE[TABLE.len() - 1].1
+}
+
 /// Every knob of the generator, with defaults that follow Yade's drainage example where it has
 /// one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -229,14 +286,17 @@ pub struct GenerateParams {
     pub target: PackingTarget,
     /// Allowed porosity error (the procedure aims at the target from above).
     pub porosity_tolerance: f64,
+    /// Which porosity the target refers to.
+    pub porosity_measure: PorosityMeasure,
     /// Confining stress (Pa, compressive positive); Yade's example: 1e5.
     pub confining_stress: f64,
     /// Sphere material; its friction angle is set by the procedure.
     pub material: FrictMat,
     /// Wall material (frictionless in Yade's example).
     pub wall_material: FrictMat,
-    /// Friction during the first compaction (degrees).
-    pub initial_friction_deg: f64,
+    /// Friction during the first compaction (degrees); `None`: from [`friction_guess`] for a
+    /// porosity target, 15° (Yade's example) otherwise.
+    pub initial_friction_deg: Option<f64>,
     /// Friction during the final stabilisation (degrees; Yade's example: 30).
     pub final_friction_deg: f64,
     /// Solid fraction of the initial random cloud.
@@ -245,8 +305,10 @@ pub struct GenerateParams {
     pub friction_decay: f64,
     /// Smallest friction tried (degrees) before declaring the target unreachable.
     pub min_friction_deg: f64,
-    /// Iterations per REFD stage.
+    /// Iterations at most per REFD stage (a stage also ends at coarse equilibrium).
     pub refd_iterations: u64,
+    /// Iterations between porosity and equilibrium checks during compaction.
+    pub check_interval: u64,
     pub dem: DemParams,
     pub control: WallControlParams,
     pub compaction: CompactionParams,
@@ -264,24 +326,31 @@ impl Default for GenerateParams {
             seed: 1,
             target: PackingTarget::Porosity(0.34),
             porosity_tolerance: 0.005,
+            porosity_measure: PorosityMeasure::default(),
             confining_stress: 1e5,
             material: FrictMat::default(),
             wall_material: FrictMat::frictionless_wall(),
-            initial_friction_deg: 15.0,
+            initial_friction_deg: None,
             final_friction_deg: 30.0,
             cloud_solid_fraction: 0.25,
             friction_decay: 0.8,
             min_friction_deg: 0.05,
-            refd_iterations: 500,
+            refd_iterations: 2000,
+            check_interval: 200,
             dem: DemParams::default(),
             control: WallControlParams {
                 max_vel: 10.0,
                 ..WallControlParams::default()
             },
-            compaction: CompactionParams::default(),
+            // Yade's growth rates, but a 10× faster final adjustment (1e-4 per control step) so
+            // the stress settles in a few hundred iterations rather than thousands
+            compaction: CompactionParams {
+                final_max_multiplier: 1.0001,
+                ..CompactionParams::default()
+            },
             compaction_equilibrium: Equilibrium {
                 unbalanced_tolerance: 0.01,
-                stress_tolerance: Some(0.001),
+                stress_tolerance: Some(0.01),
                 check_interval: 200,
                 max_iterations: 2_000_000,
             },
@@ -310,8 +379,11 @@ pub struct StageReport {
 pub struct GenerationReport {
     pub n: usize,
     pub seed: u64,
-    /// Box porosity `(V_box − ΣV_i)/V_box` between the final walls.
+    /// Porosity by the target's measure (interior by default).
     pub porosity: f64,
+    /// Box porosity `(V_box − ΣV_i)/V_box` between the final walls (Yade's `triax.porosity`).
+    pub box_porosity: f64,
+    pub porosity_measure: PorosityMeasure,
     /// Mean wall stress, Yade's sign (negative = compression).
     pub mean_stress: f64,
     pub unbalanced_force: f64,
@@ -462,67 +534,63 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
         min: [0.0; 3],
         max: [side; 3],
     };
-    let mut material = p.material;
-    material.friction_angle = p.initial_friction_deg.to_radians();
-    let mut dem = Dem::new(&cloud, &bbox, material, p.wall_material, p.dem.clone())?;
-    dem.control = p.control.clone();
+    let d_max = p.psd.sizes[p.psd.sizes.len() - 1];
     let goal = -p.confining_stress;
-    let mut stages = Vec::new();
-    let mut friction = p.initial_friction_deg;
-    let stage = |dem: &Dem, name: &str, iterations: u64, t: Instant, friction: f64| StageReport {
-        name: name.to_string(),
-        iterations,
-        seconds: t.elapsed().as_secs_f64(),
-        porosity: dem.porosity(),
-        friction_deg: friction,
-    };
-    // 1. internal compaction at the initial friction
-    let t = Instant::now();
-    dem.start_compaction(CompactionParams {
-        goal,
-        ..p.compaction
+    let mut friction = p.initial_friction_deg.unwrap_or(match p.target {
+        PackingTarget::Porosity(t) => friction_guess(t),
+        PackingTarget::FixedFriction => 15.0,
     });
-    let rep = dem.run_until_equilibrium(&p.compaction_equilibrium)?;
-    stages.push(stage(&dem, "compaction", rep.iterations, t, friction));
-    // 2. REFD: lower the friction, compaction on, until the porosity reaches the target
-    if let PackingTarget::Porosity(target) = p.target {
-        if dem.porosity() < target - p.porosity_tolerance {
-            return Err(GenerateError::PorosityTooLoose {
-                target,
-                achieved: dem.porosity(),
-                friction_deg: p.initial_friction_deg,
-            });
-        }
-        let t = Instant::now();
-        let it0 = dem.iteration();
-        while dem.porosity() > target {
-            if friction <= p.min_friction_deg {
-                let rep = dem.run_until_equilibrium(&p.compaction_equilibrium)?;
-                let _ = rep;
-                if dem.porosity() > target + p.porosity_tolerance {
-                    return Err(GenerateError::PorosityUnreachable {
+    let mut stages = Vec::new();
+    let mut attempt = 0;
+    let dem = loop {
+        let (dem, looser) = compact(p, &cloud, &bbox, friction, d_max, goal, &mut stages)?;
+        match (p.target, looser) {
+            (PackingTarget::Porosity(target), Some(achieved))
+                if achieved < target - p.porosity_tolerance =>
+            {
+                // too dense already at this friction: start again from the cloud, rougher
+                attempt += 1;
+                if attempt > 4 || friction >= 45.0 {
+                    return Err(GenerateError::PorosityTooLoose {
                         target,
-                        achieved: dem.porosity(),
+                        achieved,
                         friction_deg: friction,
                     });
                 }
-                break;
+                friction = (2.0 * friction).max(friction + 5.0).min(45.0);
             }
-            friction = (friction * p.friction_decay).max(p.min_friction_deg);
-            dem.set_contact_friction(friction.to_radians());
-            dem.run(p.refd_iterations);
+            _ => break dem,
         }
-        stages.push(stage(&dem, "refd", dem.iteration() - it0, t, friction));
-    }
-    // 3. stabilisation: compaction off, final friction, stress-controlled walls
+    };
+    let mut dem = dem;
+    let friction_used = dem.sphere_material().friction_angle.to_degrees();
+    // stabilisation: compaction off, final friction, stress-controlled walls
     let t = Instant::now();
     dem.stop_compaction();
     dem.set_contact_friction(p.final_friction_deg.to_radians());
     dem.set_isotropic_stress(goal);
     let rep = dem.run_until_equilibrium(&p.final_equilibrium)?;
-    stages.push(stage(&dem, "stabilisation", rep.iterations, t, p.final_friction_deg));
+    let growth_now = dem.radii()[0] / radii[0];
+    stages.push(StageReport {
+        name: "stabilisation".into(),
+        iterations: rep.iterations,
+        seconds: t.elapsed().as_secs_f64(),
+        porosity: measure_porosity(
+            &dem.to_packing(),
+            &dem.bbox(),
+            p.porosity_measure,
+            d_max * growth_now,
+        ),
+        friction_deg: p.final_friction_deg,
+    });
     // rescale to the nominal radii (all radii grew by the same factor)
-    let growth = dem.radii().iter().zip(&radii).map(|(g, r)| g / r).sum::<f64>() / p.n as f64;
+    let growth = dem
+        .radii()
+        .iter()
+        .zip(&radii)
+        .map(|(g, r)| g / r)
+        .sum::<f64>()
+        / p.n as f64;
     let inv = 1.0 / growth;
     let b = dem.bbox();
     let origin = V3::new(b.min[0], b.min[1], b.min[2]);
@@ -536,11 +604,13 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
     let report = GenerationReport {
         n: p.n,
         seed: p.seed,
-        porosity: dem.porosity(),
+        porosity: measure_porosity(&packing, &bbox, p.porosity_measure, d_max),
+        box_porosity: dem.porosity(),
+        porosity_measure: p.porosity_measure,
         mean_stress: dem.mean_stress(),
         unbalanced_force: dem.unbalanced_force(),
         iterations: dem.iteration(),
-        compaction_friction_deg: friction,
+        compaction_friction_deg: friction_used,
         psd: psd_fractions(&p.psd, &radii),
         bbox,
         cloud_side: side,
@@ -550,7 +620,118 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
         seconds: start.elapsed().as_secs_f64(),
         stages,
     };
+    if let PackingTarget::Porosity(target) = p.target {
+        if (report.porosity - target).abs() > p.porosity_tolerance {
+            return Err(GenerateError::PorosityUnreachable {
+                target,
+                achieved: report.porosity,
+                friction_deg: friction_used,
+            });
+        }
+    }
     Ok((packing, report))
+}
+
+/// Internal compaction of the cloud at `friction`, with REFD (friction lowered stage by stage,
+/// compaction on) until the porosity reaches the target or the packing is at coarse
+/// equilibrium without friction. Returns the scene and, when the packing ended below the
+/// target porosity already at the first coarse equilibrium, that porosity.
+fn compact(
+    p: &GenerateParams,
+    cloud: &Packing,
+    bbox: &Aabb,
+    friction_deg: f64,
+    d_max: f64,
+    goal: f64,
+    stages: &mut Vec<StageReport>,
+) -> Result<(Dem, Option<f64>), GenerateError> {
+    let t = Instant::now();
+    let mut material = p.material;
+    material.friction_angle = friction_deg.to_radians();
+    let mut dem = Dem::new(cloud, bbox, material, p.wall_material, p.dem.clone())?;
+    dem.control = p.control.clone();
+    dem.start_compaction(CompactionParams {
+        goal,
+        ..p.compaction
+    });
+    let r0 = cloud.radii[0];
+    let porosity = |dem: &Dem| {
+        let g = dem.radii()[0] / r0;
+        measure_porosity(
+            &dem.to_packing(),
+            &dem.bbox(),
+            p.porosity_measure,
+            d_max * g,
+        )
+    };
+    let eq = &p.compaction_equilibrium;
+    let at_equilibrium = |dem: &Dem| {
+        dem.unbalanced_force() < eq.unbalanced_tolerance
+            && eq
+                .stress_tolerance
+                .is_none_or(|tol| dem.stress_error() < tol)
+    };
+    let mut friction = friction_deg;
+    let mut stage_start = dem.iteration();
+    let mut first_equilibrium = true;
+    let mut too_dense = None;
+    loop {
+        dem.run(p.check_interval);
+        if dem.iteration() >= eq.max_iterations {
+            return Err(DemError::NotConverged {
+                iterations: dem.iteration(),
+                unbalanced: dem.unbalanced_force(),
+                tolerance: eq.unbalanced_tolerance,
+                stress_error: dem.stress_error(),
+            }
+            .into());
+        }
+        let target = match p.target {
+            PackingTarget::Porosity(t) => t,
+            PackingTarget::FixedFriction => {
+                if at_equilibrium(&dem) {
+                    break;
+                }
+                continue;
+            }
+        };
+        let phi = porosity(&dem);
+        if phi <= target && dem.stress_error() < 0.05 {
+            if first_equilibrium && phi < target - p.porosity_tolerance && friction == friction_deg
+            {
+                too_dense = Some(phi);
+            }
+            break;
+        }
+        let equilibrium = at_equilibrium(&dem);
+        if equilibrium {
+            first_equilibrium = false;
+        }
+        if equilibrium || dem.iteration() - stage_start >= p.refd_iterations {
+            if friction == 0.0 {
+                if equilibrium {
+                    break;
+                }
+            } else {
+                friction = if friction * p.friction_decay < p.min_friction_deg {
+                    0.0
+                } else {
+                    friction * p.friction_decay
+                };
+                dem.set_contact_friction(friction.to_radians());
+            }
+            stage_start = dem.iteration();
+        }
+    }
+    let phi = porosity(&dem);
+    stages.push(StageReport {
+        name: format!("compaction from {friction_deg:.3}°"),
+        iterations: dem.iteration(),
+        seconds: t.elapsed().as_secs_f64(),
+        porosity: phi,
+        friction_deg: friction,
+    });
+    Ok((dem, too_dense))
 }
 
 #[cfg(test)]
@@ -613,7 +794,10 @@ mod tests {
     fn cloud_has_no_overlap_and_stays_in_the_box() {
         let psd = Psd::default();
         let r = psd.radii(500);
-        let solid: f64 = r.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
+        let solid: f64 = r
+            .iter()
+            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+            .sum();
         let side = (solid / 0.25).cbrt();
         let mut rng = Rng::new(7);
         let c = random_cloud(&r, side, &mut rng, 1000).expect("room at 25 %");

@@ -7,8 +7,12 @@
 
 pub mod generate;
 mod io;
+pub mod porosity;
 
-pub use generate::{generate_packing, GenerateError, GenerateParams, GenerationReport, PackingTarget, Psd};
+pub use generate::{
+    generate_packing, GenerateError, GenerateParams, GenerationReport, PackingTarget,
+    PorosityMeasure, Psd,
+};
 pub use io::{parse_packing, read_packing, write_packing, PackingError, PackingWarning};
 
 use nalgebra::Vector3;
