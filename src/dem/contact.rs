@@ -254,7 +254,7 @@ pub fn cundall_strack(
     shear -= shear.cross(&geom.orthonormal_axis);
     shear -= shear.cross(&geom.twist_axis);
     shear -= geom.shear_increment * phys.ks;
-    let max_fs = normal_force.norm_squared() * phys.tan_phi * phys.tan_phi;
+    let max_fs = normal_force.norm_squared() * (phys.tan_phi * phys.tan_phi);
     let fs2 = shear.norm_squared();
     if fs2 > max_fs {
         if max_fs == 0.0 {
@@ -271,6 +271,113 @@ pub fn cundall_strack(
         force,
         torque1: nxf * geom.lever1,
         torque2: nxf * geom.lever2,
+    })
+}
+
+/// One step of a sphere–sphere contact, fused: [`sphere_sphere_geometry`] then
+/// [`cundall_strack`], written out in scalars for the inner loop of the DEM (the split functions
+/// stay as the readable reference, and a test holds the two to the same numbers).
+///
+/// `new_phys` gives the physics of a contact created at this step.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn sphere_sphere_step(
+    state: &mut ContactState,
+    x1: &V3,
+    r1: f64,
+    k1: &Kinematics,
+    x2: &V3,
+    r2: f64,
+    k2: &Kinematics,
+    dt: f64,
+    new_phys: impl FnOnce() -> ContactPhysics,
+) -> Option<ContactForce> {
+    let (bx, by, bz) = (x2.x - x1.x, x2.y - x1.y, x2.z - x1.z);
+    let dist2 = bx * bx + by * by + bz * bz;
+    let was_active = state.active;
+    if !was_active {
+        let reach = r1 + r2;
+        if reach * reach - dist2 < 0.0 {
+            return None;
+        }
+    }
+    let dist = dist2.sqrt();
+    let inv = 1.0 / dist;
+    let (nx, ny, nz) = (bx * inv, by * inv, bz * inv);
+    let pen = r1 + r2 - dist;
+    if pen < 0.0 {
+        *state = ContactState::default();
+        return None;
+    }
+    if !was_active {
+        state.active = true;
+        state.phys = new_phys();
+        state.shear_force = V3::zeros();
+    }
+    let phys = state.phys;
+    let fn_mag = phys.kn * pen;
+    let (fnx, fny, fnz) = (nx * fn_mag, ny * fn_mag, nz * fn_mag);
+    let (mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0);
+    if phys.tan_phi != 0.0 {
+        let (w1, w2) = (&k1.ang_vel, &k2.ang_vel);
+        if was_active {
+            let o = state.normal;
+            // orthonormal axis o × n, twist axis ½ dt (o·(ω1 + ω2)) o
+            let (ox, oy, oz) = (
+                o.y * nz - o.z * ny,
+                o.z * nx - o.x * nz,
+                o.x * ny - o.y * nx,
+            );
+            let angle =
+                dt * 0.5 * (o.x * (w1.x + w2.x) + o.y * (w1.y + w2.y) + o.z * (w1.z + w2.z));
+            let (tx, ty, tz) = (o.x * angle, o.y * angle, o.z * angle);
+            let f = state.shear_force;
+            let (mut fx, mut fy, mut fz) = (f.x, f.y, f.z);
+            let (cx, cy, cz) = (fy * oz - fz * oy, fz * ox - fx * oz, fx * oy - fy * ox);
+            fx -= cx;
+            fy -= cy;
+            fz -= cz;
+            let (cx, cy, cz) = (fy * tz - fz * ty, fz * tx - fx * tz, fx * ty - fy * tx);
+            sx = fx - cx;
+            sy = fy - cy;
+            sz = fz - cz;
+        }
+        // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n)
+        let alpha = (r1 + r2) * inv;
+        let (ax, ay, az) = (-r2 * nx, -r2 * ny, -r2 * nz);
+        let (bx, by, bz) = (r1 * nx, r1 * ny, r1 * nz);
+        let mut rx =
+            (k2.vel.x - k1.vel.x) * alpha + (w2.y * az - w2.z * ay) - (w1.y * bz - w1.z * by);
+        let mut ry =
+            (k2.vel.y - k1.vel.y) * alpha + (w2.z * ax - w2.x * az) - (w1.z * bx - w1.x * bz);
+        let mut rz =
+            (k2.vel.z - k1.vel.z) * alpha + (w2.x * ay - w2.y * ax) - (w1.x * by - w1.y * bx);
+        let dn = nx * rx + ny * ry + nz * rz;
+        rx -= nx * dn;
+        ry -= ny * dn;
+        rz -= nz * dn;
+        sx -= rx * dt * phys.ks;
+        sy -= ry * dt * phys.ks;
+        sz -= rz * dt * phys.ks;
+        let max_fs = (fnx * fnx + fny * fny + fnz * fnz) * (phys.tan_phi * phys.tan_phi);
+        let fs2 = sx * sx + sy * sy + sz * sz;
+        if fs2 > max_fs {
+            let k = (max_fs / fs2).sqrt();
+            sx *= k;
+            sy *= k;
+            sz *= k;
+        }
+    }
+    state.normal = V3::new(nx, ny, nz);
+    state.penetration = pen;
+    state.shear_force = V3::new(sx, sy, sz);
+    let (fx, fy, fz) = (-fnx - sx, -fny - sy, -fnz - sz);
+    let (cx, cy, cz) = (ny * fz - nz * fy, nz * fx - nx * fz, nx * fy - ny * fx);
+    let (l1, l2) = (r1 - 0.5 * pen, r2 - 0.5 * pen);
+    Some(ContactForce {
+        force: V3::new(fx, fy, fz),
+        torque1: V3::new(cx * l1, cy * l1, cz * l1),
+        torque2: V3::new(cx * l2, cy * l2, cz * l2),
     })
 }
 
@@ -517,5 +624,57 @@ mod tests {
         let g = wall_sphere_geometry(&s, &wall, &V3::new(0.0, 0.0, r - pen), r, &k, 1e-3, true)
             .unwrap();
         assert!(g.shear_increment.norm() < 1e-15);
+    }
+
+    #[test]
+    fn fused_kernel_matches_geometry_plus_law() {
+        let mut seed = 99u64;
+        let mut u = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..2000 {
+            let r1 = 0.3 + u().abs();
+            let r2 = 0.3 + u().abs();
+            let dir = V3::new(u(), u(), u()).normalize();
+            let x1 = V3::new(u(), u(), u());
+            let x2 = x1 + dir * ((r1 + r2) * (1.0 - 0.01 * u().abs()));
+            let k = |s: f64| Kinematics {
+                vel: V3::new(u() * s, u() * s, u() * s),
+                ang_vel: V3::new(u() * s, u() * s, u() * s),
+            };
+            let (k1, k2) = (k(0.1), k(0.1));
+            let mut phys_c = phys();
+            if case % 5 == 0 {
+                phys_c.tan_phi = 0.0;
+            }
+            let mut a = ContactState::default();
+            if case % 2 == 1 {
+                a.active = true;
+                a.phys = phys_c;
+                a.normal = (dir + V3::new(u(), u(), u()) * 0.01).normalize();
+                a.shear_force = V3::new(u(), u(), u()) * 30.0;
+            }
+            let mut b = a;
+            let g =
+                sphere_sphere_geometry(&a, &x1, r1, &k1, &x2, r2, &k2, 1e-3, phys_c.tan_phi != 0.0)
+                    .unwrap();
+            let fa = cundall_strack(&mut a, &g, || phys_c).unwrap();
+            let fb =
+                sphere_sphere_step(&mut b, &x1, r1, &k1, &x2, r2, &k2, 1e-3, || phys_c).unwrap();
+            let close = |p: V3, q: V3| (p - q).norm() <= 1e-13 * (1.0 + p.norm());
+            assert!(
+                close(fa.force, fb.force),
+                "case {case}: {:?} vs {:?}",
+                fa.force,
+                fb.force
+            );
+            assert!(close(fa.torque1, fb.torque1), "case {case}");
+            assert!(close(fa.torque2, fb.torque2), "case {case}");
+            assert!(close(a.shear_force, b.shear_force), "case {case}");
+            assert_eq!(a.active, b.active);
+        }
     }
 }

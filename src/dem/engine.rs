@@ -9,7 +9,7 @@
 //! 5. leapfrog integration with Cundall damping (`NewtonIntegrator`).
 
 use super::contact::{
-    cundall_strack, sphere_sphere_geometry, wall_sphere_geometry, ContactForce, ContactState,
+    cundall_strack, sphere_sphere_step, wall_sphere_geometry, ContactForce, ContactState,
     Kinematics, WallPlane,
 };
 use super::material::{contact_physics, FrictMat};
@@ -690,6 +690,13 @@ impl Dem {
         let pair_keys = &self.pair_keys;
         let pair_kernel = |p: usize, state: &mut ContactState| -> Option<ContactForce> {
             let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
+            if !state.active {
+                // most listed pairs do not touch: reject before touching anything else
+                let reach = radius[i] + radius[j];
+                if reach * reach - (pos[j] - pos[i]).norm_squared() < 0.0 {
+                    return None;
+                }
+            }
             let k1 = Kinematics {
                 vel: vel[i],
                 ang_vel: ang_vel[i],
@@ -698,17 +705,17 @@ impl Dem {
                 vel: vel[j],
                 ang_vel: ang_vel[j],
             };
-            let with_shear = if state.active {
-                state.phys.tan_phi != 0.0
-            } else {
-                ms.friction_angle != 0.0
-            };
-            let g = sphere_sphere_geometry(
-                state, &pos[i], radius[i], &k1, &pos[j], radius[j], &k2, dt, with_shear,
-            )?;
-            cundall_strack(state, &g, || {
-                contact_physics(&ms, radius[i], &ms, radius[j])
-            })
+            sphere_sphere_step(
+                state,
+                &pos[i],
+                radius[i],
+                &k1,
+                &pos[j],
+                radius[j],
+                &k2,
+                dt,
+                || contact_physics(&ms, radius[i], &ms, radius[j]),
+            )
         };
         let walls = &self.walls;
         let wall_kernel = |key: &(u32, u8), state: &mut ContactState| -> Option<ContactForce> {
@@ -958,7 +965,8 @@ impl Dem {
                 a[k] *= 1.0 - damping * sign(s);
             }
         };
-        let body = |b: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> f64 {
+        // returns (|x − x_ref|², r − r_ref) for the Verlet check
+        let body = |b: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> (f64, f64) {
             let mut a = force[b] / mass[b] + gravity;
             damp(&mut a, v);
             *v += a * dt;
@@ -966,9 +974,10 @@ impl Dem {
             damp(&mut alpha, w);
             *w += alpha * dt;
             *x += *v * dt;
-            (*x - ref_pos[b]).norm() + (radius[b] - ref_radius[b]).max(0.0)
+            ((*x - ref_pos[b]).norm_squared(), radius[b] - ref_radius[b])
         };
-        let max_move = if self.parallel() {
+        let max2 = |p: (f64, f64), q: (f64, f64)| (p.0.max(q.0), p.1.max(q.1));
+        let (dx2, dr) = if self.parallel() {
             self.pos
                 .par_iter_mut()
                 .zip(self.vel.par_iter_mut())
@@ -976,9 +985,9 @@ impl Dem {
                 .enumerate()
                 .with_min_len(512)
                 .map(|(b, ((x, v), w))| body(b, x, v, w))
-                .reduce(|| 0.0, f64::max)
+                .reduce(|| (0.0, 0.0), max2)
         } else {
-            let mut m: f64 = 0.0;
+            let mut m = (0.0, 0.0);
             for (b, ((x, v), w)) in self
                 .pos
                 .iter_mut()
@@ -986,10 +995,12 @@ impl Dem {
                 .zip(self.ang_vel.iter_mut())
                 .enumerate()
             {
-                m = m.max(body(b, x, v, w));
+                m = max2(m, body(b, x, v, w));
             }
             m
         };
+        // an upper bound of max_b (|Δx_b| + Δr_b)
+        let max_move = dx2.sqrt() + dr.max(0.0);
         let mut wall_move: f64 = 0.0;
         for (k, w) in self.walls.iter_mut().enumerate() {
             w.plane.position += w.plane.velocity * dt;
