@@ -42,6 +42,32 @@ pub struct YadeBodyRadius {
 /// The loop stops at the first sign change (after undoing the step, the relative-change test
 /// fires), when |det| < 1e-100, after 4000 evaluations, or when δ/R < 0.001.
 pub fn body_radius_yade(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRadius {
+    let skip = if v.iter().any(|x| x.is_wall()) {
+        None
+    } else {
+        let p: [[f64; 3]; 4] = std::array::from_fn(|i| v[i].point());
+        let r: [f64; 4] = std::array::from_fn(|i| v[i].radius());
+        tangent_radii(&p, &r)
+    };
+    scan(v, inherited_sign, skip)
+}
+
+/// The scan evaluating the determinant at every grid point (no shortcut), for tests.
+pub fn body_radius_yade_full_scan(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRadius {
+    scan(v, inherited_sign, None)
+}
+
+/// Half-width of the window, in grid steps, around each tangent radius inside which the
+/// determinant is always evaluated.
+const WINDOW_STEPS: f64 = 3.0;
+
+/// Yade's loop. With `roots` (the real radii where det M(R) vanishes, from [`tangent_radii`]),
+/// grid points farther than [`WINDOW_STEPS`] grid steps from every root skip the LU: there
+/// the determinant is far from zero relative to its rounding error, so its computed sign is
+/// the sign at the first evaluation flipped once per root crossed — and since the loop stops
+/// at the first flip, every skipped point has the first sign. From the first window on, every
+/// point is evaluated, so the decisions that can be close are Yade's own.
+fn scan(v: &[CellVertex; 4], inherited_sign: bool, roots: Option<TangentRadii>) -> YadeBodyRadius {
     let p: [[f64; 3]; 4] = std::array::from_fn(|i| v[i].point());
     let r: [f64; 4] = std::array::from_fn(|i| v[i].radius());
     let d = |i: usize, j: usize| dist2(&p[i], &p[j]);
@@ -65,6 +91,20 @@ pub fn body_radius_yade(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRa
     };
     let dr = r[0].min(r[1].min(r[2].min(r[3]))) / 50.0;
     let mut rin = dr;
+    // First grid value at which the LU must run again after the first evaluation.
+    let mut evaluate_from = f64::INFINITY;
+    if let Some(TangentRadii { count, radii }) = roots {
+        let roots = &radii[..count];
+        let first = dr + dr;
+        let margin = WINDOW_STEPS * dr;
+        if roots.iter().any(|&x| (x - first).abs() <= margin) {
+            evaluate_from = first; // a root right at the start: evaluate everywhere
+        } else if let Some(&next) = roots.iter().find(|&&x| x > first) {
+            evaluate_from = next - margin;
+        }
+    } else {
+        evaluate_from = 0.0;
+    }
     let mut initial_positive = inherited_sign;
     let mut inherited = false;
     let mut first = true;
@@ -80,6 +120,28 @@ pub fn body_radius_yade(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRa
         evaluations += 1;
         let old = rin;
         rin += dr;
+        if !first && rin < evaluate_from {
+            // Far from every root: the sign is still the first one (see `scan`).
+            if evaluations > 4000 {
+                return done(
+                    rin,
+                    ScanEnd::TooLong,
+                    evaluations,
+                    initial_positive,
+                    inherited,
+                );
+            }
+            if (old - rin).abs() / rin < 0.001 {
+                return done(
+                    rin,
+                    ScanEnd::Runaway,
+                    evaluations,
+                    initial_positive,
+                    inherited,
+                );
+            }
+            continue;
+        }
         let det = det_at(rin);
         if first {
             first = false;
@@ -90,6 +152,11 @@ pub fn body_radius_yade(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRa
                 initial_positive = true;
             }
             inherited = det == 0.0;
+            // At tiny length scales the 1e-100 threshold can be met away from any root:
+            // evaluate everywhere.
+            if det.abs() < 1e-80 {
+                evaluate_from = 0.0;
+            }
         }
         if det.abs() < 1e-100 {
             let end = ScanEnd::TinyDeterminant;
@@ -118,6 +185,79 @@ pub fn body_radius_yade(v: &[CellVertex; 4], inherited_sign: bool) -> YadeBodyRa
             return done(rin, end, evaluations, initial_positive, inherited);
         }
     }
+}
+
+/// Real zeros of det M(R): `radii[..count]`, ascending.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TangentRadii {
+    pub count: usize,
+    pub radii: [f64; 2],
+}
+
+/// The radii R (real roots, ascending) for which a point P with |P − c_i| = r_i + R exists,
+/// i.e. the zeros of the Cayley–Menger determinant det M(R), which is a quadratic in R.
+///
+/// Eliminating P: with u_i = c_i − c_0, u_i·(P − c_0) = ½(|u_i|² − r_i² + r_0²) + R(r_0 − r_i)
+/// gives P − c_0 = p + R q (Cramer's rule), and |p + R q|² = (r_0 + R)² the quadratic
+/// (|q|² − 1)R² + 2(p·q − r_0)R + |p|² − r_0² = 0, solved in the cancellation-free form.
+/// A negative discriminant within rounding of 0 is taken as a double root. `None` when the
+/// answer is not reliable (a nearly flat tetrahedron, non-finite values).
+pub fn tangent_radii(c: &[[f64; 3]; 4], r: &[f64; 4]) -> Option<TangentRadii> {
+    use super::vec3::{cross, dot, norm2, sub};
+    let u = [sub(&c[1], &c[0]), sub(&c[2], &c[0]), sub(&c[3], &c[0])];
+    let det = dot(&u[0], &cross(&u[1], &u[2]));
+    let scale = norm2(&u[0]).sqrt() * norm2(&u[1]).sqrt() * norm2(&u[2]).sqrt();
+    if det.is_nan() || det.abs() <= 1e-10 * scale || !scale.is_finite() {
+        return None;
+    }
+    let k = [
+        cross(&u[1], &u[2]),
+        cross(&u[2], &u[0]),
+        cross(&u[0], &u[1]),
+    ];
+    let rhs_a: [f64; 3] =
+        std::array::from_fn(|i| 0.5 * (norm2(&u[i]) - r[i + 1] * r[i + 1] + r[0] * r[0]));
+    let rhs_b: [f64; 3] = std::array::from_fn(|i| r[0] - r[i + 1]);
+    let combine = |w: &[f64; 3]| -> [f64; 3] {
+        std::array::from_fn(|x| (w[0] * k[0][x] + w[1] * k[1][x] + w[2] * k[2][x]) / det)
+    };
+    let p = combine(&rhs_a);
+    let q = combine(&rhs_b);
+    let a = norm2(&q) - 1.0;
+    let b = dot(&p, &q) - r[0];
+    let cc = norm2(&p) - r[0] * r[0];
+    let disc = b * b - a * cc;
+    if !disc.is_finite() || a == 0.0 {
+        return None;
+    }
+    let none = TangentRadii {
+        count: 0,
+        radii: [f64::NAN; 2],
+    };
+    if disc < 0.0 {
+        if disc < -1e-6 * (b * b + (a * cc).abs()) {
+            return Some(none);
+        }
+        let x = -b / a;
+        return Some(TangentRadii {
+            count: 2,
+            radii: [x, x],
+        });
+    }
+    let s = disc.sqrt();
+    let big = -(b + if b >= 0.0 { s } else { -s });
+    let (x1, x2) = if big == 0.0 {
+        (0.0, 0.0)
+    } else {
+        (big / a, cc / big)
+    };
+    if !(x1.is_finite() && x2.is_finite()) {
+        return None;
+    }
+    Some(TangentRadii {
+        count: 2,
+        radii: if x1 <= x2 { [x1, x2] } else { [x2, x1] },
+    })
 }
 
 /// Determinant of a 6×6 matrix (`m[row][col]`) exactly as Eigen 3's `PartialPivLU` computes it

@@ -145,7 +145,22 @@ impl MspTriangle {
 
 /// Yade 2023.02a's `computeMSPRcByPosRadius`: the bracket [r_min, r_max] (largest half-gap,
 /// inscribed radius), the decision tree of spec §4.2 and bisection to |b − a| ≤ 1e-6·r_max.
+///
+/// The bisection is replayed, not run: the root ρ of ΔF is found first with a few Brent
+/// steps, and Yade's bisection decisions are then taken from the side of ρ each midpoint lies
+/// on, evaluating ΔF only at midpoints within 1e-9·r_max of ρ, where rounding could matter.
+/// This gives Yade's result to the bit whenever ΔF changes sign once on the bracket (checked
+/// on every Brent iterate; otherwise the plain bisection runs), at a third of the cost.
 pub fn msp_yade(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Msp {
+    msp_yade_with(pa, ra, pb, rb, pc, rc, true)
+}
+
+/// [`msp_yade`] with Yade's plain bisection (every midpoint evaluated), for tests.
+pub fn msp_yade_plain(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Msp {
+    msp_yade_with(pa, ra, pb, rb, pc, rc, false)
+}
+
+fn msp_yade_with(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64, replay: bool) -> Msp {
     let t = MspTriangle::new(pa, ra, pb, rb, pc, rc);
     let r_min = t.r_min();
     let r_max = inscribed_radius_for_msp(pa, ra, pb, rb, pc, rc);
@@ -156,25 +171,142 @@ pub fn msp_yade(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> M
     } else if f_min > 0.0 {
         (r_min, MspBranch::Gap)
     } else {
-        (
-            yade_bisection(&t, r_min, r_max, r_max * 1.0e-6),
-            MspBranch::Bisect,
-        )
+        let tol = r_max * 1.0e-6;
+        let replayed = if replay && f_min < 0.0 && f_max > 0.0 {
+            single_root(&t, r_min, f_min, r_max, f_max)
+                .map(|rho| replay_bisection(&t, r_min, f_min, r_max, tol, rho))
+        } else {
+            None
+        };
+        let r = replayed.unwrap_or_else(|| yade_bisection(&t, r_min, r_max, tol));
+        (r, MspBranch::Bisect)
     };
     Msp { radius, branch }
 }
 
-/// Yade's recursive bisection, as a loop: m = (a+b)/2; while |b − a| > tol, keep the half
-/// where ΔF(m)·ΔF(a) < 0 (else move a to m); return m.
-fn yade_bisection(t: &MspTriangle, mut a: f64, mut b: f64, tol: f64) -> f64 {
+/// Brent's method on ΔF over [lo, hi] (f_lo < 0 < f_hi) to a bracket of 1e-13·hi. Returns
+/// `None` if an iterate contradicts a single sign change (a negative value right of a
+/// positive one, or the reverse), or on NaN, so the caller falls back to plain bisection.
+fn single_root(t: &MspTriangle, lo: f64, f_lo: f64, hi: f64, f_hi: f64) -> Option<f64> {
+    let tol = 1e-13 * hi;
+    // Highest point seen with ΔF < 0 and lowest with ΔF > 0.
+    let (mut neg, mut pos) = (lo, hi);
+    let (mut a, mut fa, mut b, mut fb) = (lo, f_lo, hi, f_hi);
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..100 {
+        if fb.abs() > fc.abs() {
+            // Keep b the best estimate.
+            (a, fa) = (b, fb);
+            (b, fb) = (c, fc);
+            (c, fc) = (a, fa);
+        }
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return Some(b);
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q) = if a == c {
+                (2.0 * m * s, 1.0 - s)
+            } else {
+                let q = fa / fc;
+                let r = fb / fc;
+                (
+                    s * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0)),
+                    (q - 1.0) * (r - 1.0) * (s - 1.0),
+                )
+            };
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        (a, fa) = (b, fb);
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = t.delta_force(b);
+        if fb.is_nan() {
+            return None;
+        }
+        if fb < 0.0 {
+            if b >= pos {
+                return None;
+            }
+            neg = neg.max(b);
+        } else if fb > 0.0 {
+            if b <= neg {
+                return None;
+            }
+            pos = pos.min(b);
+        }
+        if (fb > 0.0) == (fc > 0.0) {
+            (c, fc) = (a, fa);
+            d = b - a;
+            e = d;
+        }
+    }
+    None
+}
+
+/// Yade's bisection decisions with ΔF's sign taken from the side of the root `rho`, except
+/// within 1e-9·r_max of `rho`, where ΔF is evaluated and its value used as Yade would.
+fn replay_bisection(t: &MspTriangle, mut a: f64, f_a: f64, mut b: f64, tol: f64, rho: f64) -> f64 {
+    let window = 1e-9 * b;
+    debug_assert!(
+        window > 1e3 * 1e-13 * b,
+        "the root is known far better than the window"
+    );
+    // The value of ΔF(a) when it was evaluated, else its sign (±1).
+    let mut f_a = f_a;
     loop {
         let m = 0.5 * (a + b);
-        // `!(x <= tol)` and not `x > tol`: a NaN width stops, as Yade's `if (x > tol)` does.
         if (b - a).abs() > tol {
-            if t.delta_force(m) * t.delta_force(a) < 0.0 {
+            let f_m = if (m - rho).abs() <= window {
+                t.delta_force(m)
+            } else if m > rho {
+                1.0
+            } else {
+                -1.0
+            };
+            if f_m * f_a < 0.0 {
                 b = m;
             } else {
                 a = m;
+                f_a = f_m;
+            }
+        } else {
+            return m;
+        }
+    }
+}
+
+/// Yade's recursive bisection, as a loop: m = (a+b)/2; while |b − a| > tol, keep the half
+/// where ΔF(m)·ΔF(a) < 0 (else move a to m); return m. ΔF(a) is carried instead of being
+/// recomputed (it is a pure function of a, so the decisions are Yade's).
+fn yade_bisection(t: &MspTriangle, mut a: f64, mut b: f64, tol: f64) -> f64 {
+    let mut f_a = t.delta_force(a);
+    loop {
+        let m = 0.5 * (a + b);
+        // A NaN width stops, as Yade's `if (|b − a| > tol)` does.
+        if (b - a).abs() > tol {
+            let f_m = t.delta_force(m);
+            if f_m * f_a < 0.0 {
+                b = m;
+            } else {
+                a = m;
+                f_a = f_m;
             }
         } else {
             return m;

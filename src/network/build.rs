@@ -210,11 +210,11 @@ fn yade_body_radii(
         .map(|c| body_radius_yade(&cell_vertices(c), false))
         .collect();
     let mut carried = false; // Yade's initial value of `initialSign`
-    for c in 0..n_cells {
-        if scans[c].inherited && carried {
-            scans[c] = body_radius_yade(&cell_vertices(c), carried);
+    for (c, scan) in scans.iter_mut().enumerate() {
+        if scan.inherited && carried {
+            *scan = body_radius_yade(&cell_vertices(c), carried);
         }
-        carried = scans[c].sign;
+        carried = scan.sign;
     }
     scans.into_iter().map(|s| s.radius).collect()
 }

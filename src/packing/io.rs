@@ -216,7 +216,7 @@ fn check_coplanar(
     } else {
         0.0
     };
-    if !(distance > 1e-12 * d1) {
+    if distance.is_nan() || distance <= 1e-12 * d1 {
         return Err(PackingError::Coplanar {
             file: file.to_path_buf(),
             count: centers.len(),
