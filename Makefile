@@ -1,0 +1,61 @@
+# twophase — the few commands a user needs. Run from the repository root.
+#
+#   make run        the default scene: installs CGAL if missing, builds, runs, prints a summary
+#   make test       the test suite (what CI runs)
+#   make bench      Rust vs Yade timings, measured in the same run, printed as ratios
+#   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
+#   make reference  re-run Yade for every reference case (needs Yade)
+
+CARGO   ?= cargo
+BIN     := target/release/twophase
+RESULTS ?= results
+PROFILE ?= yade
+CASES   := loose30 n1000 n5000
+
+.PHONY: run test bench match reference deps deps-yade build clean-results
+
+build: deps
+	$(CARGO) build --release
+
+# CGAL (header-only, with GMP and MPFR) from Debian, when it is missing.
+deps:
+	@if [ ! -f /usr/include/CGAL/Regular_triangulation_3.h ]; then \
+	  echo "installing CGAL (libcgal-dev libgmp-dev libmpfr-dev)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libcgal-dev libgmp-dev libmpfr-dev; \
+	fi
+
+# Yade 2023.02a from Debian, when it is missing (needed by match, reference, bench).
+deps-yade:
+	@if ! command -v yade >/dev/null 2>&1; then \
+	  echo "installing Yade (Debian package yade)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade; \
+	fi
+
+run: build
+	$(BIN) network --packing reference-data/n1000/packing.txt --out $(RESULTS)/n1000-network --profile $(PROFILE)
+
+test: deps
+	$(CARGO) test --release
+
+# Both codes on one packing, then the agreement report (exit 1 if a gated tolerance fails).
+match: build deps-yade
+	@test -n "$(PACKING)" || { echo "usage: make match PACKING=FILE [PROFILE=yade] [TOLERANCES=FILE]"; exit 2; }
+	@mkdir -p $(RESULTS)/match
+	PACKING=$(PACKING) OUT=$(RESULTS)/match/yade-network yade -x -n yade-scripts/network.py
+	$(BIN) network --packing $(PACKING) --out $(RESULTS)/match/rust-network --profile $(PROFILE)
+	$(BIN) compare $(RESULTS)/match/rust-network $(RESULTS)/match/yade-network \
+	  $(if $(TOLERANCES),--tolerances $(TOLERANCES)) --report $(RESULTS)/match/report.md
+	@echo "report: $(RESULTS)/match/report.md"
+
+reference: deps-yade
+	for c in $(CASES); do SKIP_PACKING=1 yade-scripts/make_case.sh reference-data/$$c; done
+
+bench: build deps-yade
+	@mkdir -p target/bench
+	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-n5000.json yade -x -n yade-scripts/bench_yade.py
+	PACKING=reference-data/bench40k/packing.txt OUT=target/bench/yade-bench40k.json yade -x -n yade-scripts/bench_yade.py
+	$(CARGO) bench --bench network
+	python3 scripts/bench_report.py target/bench target/criterion
+
+clean-results:
+	rm -rf $(RESULTS)

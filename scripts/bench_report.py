@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Print Rust-vs-Yade timings measured in the same `make bench` run, as ratios.
+
+usage: bench_report.py BENCH_DIR CRITERION_DIR
+
+BENCH_DIR holds Yade's timings (yade-<case>.json, written by yade-scripts/bench_yade.py) and any
+other JSON timings of the run; CRITERION_DIR is cargo-criterion's output (target/criterion).
+Rows whose measurement is missing are printed as "—" rather than dropped.
+"""
+import glob
+import json
+import os
+import sys
+
+
+def criterion_mean_s(crit_dir, group, bench_id):
+    """Mean time (s) of a criterion benchmark, or None."""
+    safe = bench_id.replace("/", "_")
+    path = os.path.join(crit_dir, group, safe, "new", "estimates.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)["mean"]["point_estimate"] * 1e-9
+
+
+def yade_timing(bench_dir, case, key):
+    path = os.path.join(bench_dir, "yade-%s.json" % case)
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)["timings"].get(key)
+
+
+def fmt(t):
+    if t is None:
+        return "—"
+    return "%.3f s" % t if t >= 0.01 else "%.2f ms" % (t * 1e3)
+
+
+def main():
+    bench_dir, crit_dir = sys.argv[1], sys.argv[2]
+    rows = [
+        # (work, rust (group, id), yade (case, key))
+        ("network, N=5000 (Rust yade profile vs initialization())", ("network", "n5000/yade"), ("n5000", "initialization_s")),
+        ("network, N=40k", ("network", "bench40k/yade"), ("bench40k", "initialization_s")),
+        ("150-step drainage, N=5000 (yade profile vs 150 invasion())", ("drainage", "n5000/yade-150"), ("n5000", "invasion_loop_s")),
+        ("150-step drainage, N=40k", ("drainage", "bench40k/yade-150"), ("bench40k", "invasion_loop_s")),
+        ("event-resolved drainage, N=40k (exact)", ("drainage", "bench40k/exact-events"), None),
+    ]
+    print()
+    print("%-62s %12s %12s %9s" % ("work", "Rust", "Yade", "Yade/Rust"))
+    print("-" * 98)
+    for work, (group, bid), yade in rows:
+        rust = criterion_mean_s(crit_dir, group, bid)
+        y = yade_timing(bench_dir, *yade) if yade else None
+        ratio = "%.1f×" % (y / rust) if (rust and y) else "—"
+        print("%-62s %12s %12s %9s" % (work, fmt(rust), fmt(y), ratio))
+    for extra in sorted(glob.glob(os.path.join(bench_dir, "rows-*.txt"))):
+        with open(extra) as f:
+            sys.stdout.write(f.read())
+    print()
+
+
+if __name__ == "__main__":
+    main()
