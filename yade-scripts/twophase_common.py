@@ -221,3 +221,62 @@ class ResultsDir:
     def abandon(self):
         if not self.done and os.path.exists(self.tmp):
             shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def schedule_from_env():
+    """The example's pg schedule and normalisation, from the environment.
+
+    Returns a dict: pc_start, pc_step, pc_end, gamma, norm_length (+ source), pc_norm_length
+    (+ source); norm lengths that are None are filled in by `fill_norm_lengths`."""
+    s = {
+        "pc_start": env_float("PC_START", 1e-5),
+        "pc_step": env_float("PC_STEP", 0.1),
+        "pc_end": env_float("PC_END", 15.0),
+        "gamma": env_float("SURFACE_TENSION", 10.0),
+        "norm_length": env_float("NORM_LENGTH", None),
+        "pc_norm_length": env_float("PC_NORM_LENGTH", None),
+    }
+    if s["pc_step"] <= 0:
+        die("PC_STEP=%r must be > 0" % s["pc_step"])
+    if s["gamma"] <= 0:
+        die("SURFACE_TENSION=%r must be > 0" % s["gamma"])
+    for k in ("norm_length", "pc_norm_length"):
+        if s[k] is not None and s[k] <= 0:
+            die("%s=%r must be > 0" % (k.upper(), s[k]))
+    return s
+
+
+def fill_norm_lengths(s, spheres):
+    radii = [sp[3] for sp in spheres]
+    n = len(radii)
+    r_min, r_max = min(radii), max(radii)
+    s["r_min"], s["r_max"] = r_min, r_max
+    # the example's "meanDiameter" (last + first sphere radius)/2 = (r_min + r_max)/2, a RADIUS
+    s["example_mean_diameter"] = (r_max + r_min) / 2.0
+    s["number_mean_diameter"] = sum(2.0 * r for r in radii) / n
+    if s["norm_length"] is None:
+        s["norm_length"] = s["example_mean_diameter"]
+        s["norm_length_source"] = "default: the example's meanDiameter (r_max + r_min)/2 of the packing (a radius)"
+    else:
+        s["norm_length_source"] = "NORM_LENGTH environment variable"
+    if s["pc_norm_length"] is None:
+        s["pc_norm_length"] = s["number_mean_diameter"]
+        s["pc_norm_length_source"] = "default: number-mean sphere diameter sum(2 r_i)/N (file order)"
+    else:
+        s["pc_norm_length_source"] = "PC_NORM_LENGTH environment variable"
+    return s
+
+
+def schedule_values(s):
+    """pg values: numpy.arange(PC_START, PC_END, PC_STEP), exactly as the example's loop."""
+    import numpy
+    return [float(pg) for pg in numpy.arange(s["pc_start"], s["pc_end"], s["pc_step"])]
+
+
+def schedule_json(s, n_steps):
+    d = dict(s)
+    d["n_steps"] = n_steps
+    d["formula"] = ("for pg in numpy.arange(PC_START, PC_END, PC_STEP): "
+                    "bndCondValue = [0,0,(-1.0)*pg*gamma/NORM_LENGTH,0,0,0]; invasion(); "
+                    "pc = pg*gamma/NORM_LENGTH; pc_norm = pc*PC_NORM_LENGTH/gamma")
+    return d
