@@ -79,6 +79,7 @@ result = {
         "invasion_max_s": max(invasion_s),
         "total_s": time.perf_counter() - t0,
     },
+    "load_average": tc.load_average(),
     "threads": int(ty.O.numThreads),
     "command": tc.command_line(ENV_NAMES),
     "date": tc.now_utc(),

@@ -158,6 +158,7 @@ try:
             "invasion_calls": len(invasion_s),
             "state_readout_total_s": readout_s,
             "total_s": time.perf_counter() - t0,
+            "load_average": tc.load_average(),
             "invasion_s": invasion_s,
         },
         "command": tc.command_line(ENV_NAMES),

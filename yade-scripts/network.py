@@ -131,6 +131,7 @@ try:
             "initialization_s": initialization_s,
             "export_s": export_s,
             "total_s": time.perf_counter() - t0,
+            "load_average": tc.load_average(),
         },
         "command": tc.command_line(ENV_NAMES),
         "date": tc.now_utc(),

@@ -163,6 +163,14 @@ def machine():
     return "%s %s, %s, %d cpus" % (platform.system(), platform.machine(), model, os.cpu_count() or 0)
 
 
+def load_average():
+    """1-, 5- and 15-minute load averages (timings on a shared machine need them to be read)."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
 def write_json_text(obj):
     return json.dumps(obj, indent=2, sort_keys=False) + "\n"
 
