@@ -28,7 +28,9 @@ fn bench_network(c: &mut Criterion) {
         for profile in [Profile::Yade] {
             let options = NetworkOptions::for_profile(profile);
             group.bench_function(format!("{name}/{}", profile.name()), |b| {
-                b.iter(|| build_network(&packing, None, &options, Default::default(), true).unwrap())
+                b.iter(|| {
+                    build_network(&packing, None, &options, Default::default(), true).unwrap()
+                })
             });
         }
     }

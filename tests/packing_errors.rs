@@ -14,8 +14,13 @@ fn err(text: &str) -> PackingError {
 #[test]
 fn unparsable_number() {
     let e = err("0 0 0 0.1\n1 0 0 0.1\n0 1x 0 0.1\n0 0 1 0.1\n");
-    assert!(matches!(e, PackingError::Parse { line: 3, column: 2, ref value, .. } if value == "1x"));
-    assert_eq!(e.to_string(), "p.txt:3: column 2: cannot parse \"1x\" as a number");
+    assert!(
+        matches!(e, PackingError::Parse { line: 3, column: 2, ref value, .. } if value == "1x")
+    );
+    assert_eq!(
+        e.to_string(),
+        "p.txt:3: column 2: cannot parse \"1x\" as a number"
+    );
 }
 
 #[test]
@@ -34,7 +39,10 @@ fn nan_and_inf() {
 fn non_positive_radius() {
     for bad in ["0", "-0.3", "-0"] {
         let e = err(&format!("0 0 0 0.1\n1 0 0 0.1\n0 1 0 {bad}\n0 0 1 0.1\n"));
-        assert!(matches!(e, PackingError::NonPositiveRadius { line: 3, .. }), "{e}");
+        assert!(
+            matches!(e, PackingError::NonPositiveRadius { line: 3, .. }),
+            "{e}"
+        );
         assert_eq!(e.to_string(), format!("p.txt:3: radius {bad} must be > 0"));
     }
 }
@@ -42,28 +50,68 @@ fn non_positive_radius() {
 #[test]
 fn wrong_number_of_columns() {
     let e = err("0 0 0 0.1\n1 0 0\n");
-    assert!(matches!(e, PackingError::Columns { line: 2, found: 3, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            PackingError::Columns {
+                line: 2,
+                found: 3,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = err("0 0 0 0.1 7\n");
-    assert!(matches!(e, PackingError::Columns { line: 1, found: 5, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            PackingError::Columns {
+                line: 1,
+                found: 5,
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
 
 #[test]
 fn fewer_than_four_spheres() {
     let e = err("# only three\n0 0 0 0.1\n1 0 0 0.1\n0 1 0 0.1\n");
     assert!(matches!(e, PackingError::TooFew { found: 3, .. }), "{e}");
-    assert!(matches!(err("# nothing\n"), PackingError::TooFew { found: 0, .. }));
+    assert!(matches!(
+        err("# nothing\n"),
+        PackingError::TooFew { found: 0, .. }
+    ));
 }
 
 #[test]
 fn exact_duplicate_spheres() {
     let e = err(&format!("{GOOD}# again\n1 0 0 0.1\n"));
     assert!(
-        matches!(e, PackingError::Duplicate { line: 6, first_line: 2, .. }),
+        matches!(
+            e,
+            PackingError::Duplicate {
+                line: 6,
+                first_line: 2,
+                ..
+            }
+        ),
         "{e}"
     );
     // -0 and 0 are the same centre.
     let e = err(&format!("{GOOD}-0 -0 1 0.2\n"));
-    assert!(matches!(e, PackingError::Duplicate { line: 5, first_line: 4, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            PackingError::Duplicate {
+                line: 5,
+                first_line: 4,
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
 
 #[test]
@@ -107,14 +155,23 @@ fn cli_reports_the_error_and_writes_nothing() {
         .unwrap();
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(stderr.contains("bad.txt:2: radius -2 must be > 0"), "{stderr}");
+    assert!(
+        stderr.contains("bad.txt:2: radius -2 must be > 0"),
+        "{stderr}"
+    );
     assert!(!out.exists(), "nothing may be written");
 }
 
 #[test]
 fn cli_missing_file() {
     let run = Command::new(env!("CARGO_BIN_EXE_twophase"))
-        .args(["network", "--packing", "/nonexistent/p.txt", "--out", "/tmp/never"])
+        .args([
+            "network",
+            "--packing",
+            "/nonexistent/p.txt",
+            "--out",
+            "/tmp/never",
+        ])
         .output()
         .unwrap();
     assert_eq!(run.status.code(), Some(2));

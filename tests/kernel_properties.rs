@@ -1,0 +1,155 @@
+//! Property tests of the yade-profile kernels on random triangles and tetrahedra: the fast paths
+//! equal the plain algorithms, vertex permutations change only the last digits, and scaling all
+//! lengths by s scales radii by s and volumes by s³.
+
+use proptest::prelude::*;
+use twophase::geometry::body_radius::{body_radius_yade, body_radius_yade_full_scan};
+use twophase::geometry::cell_volume::{cell_volume, solid_volume_yade};
+use twophase::geometry::msp::{msp_yade, msp_yade_plain, MspBranch};
+use twophase::geometry::{CellVertex, Vec3};
+use twophase::profile::WallVolumeConstants;
+
+fn point() -> impl Strategy<Value = Vec3> {
+    prop::array::uniform3(-1.0f64..1.0)
+}
+
+/// A triangle of three spheres whose radii are a fraction of the shortest edge (0.2 to 0.6 of
+/// it, so pairs may overlap or leave gaps).
+fn throat() -> impl Strategy<Value = ([Vec3; 3], [f64; 3])> {
+    throat_with(0.6)
+}
+
+/// Like [`throat`] with radii at most `f_max` of the shortest edge.
+fn throat_with(f_max: f64) -> impl Strategy<Value = ([Vec3; 3], [f64; 3])> {
+    (
+        prop::array::uniform3(point()),
+        prop::array::uniform3(0.2f64..f_max),
+    )
+        .prop_filter_map("well-shaped triangle", |(p, f)| {
+            let e = |a: &Vec3, b: &Vec3| {
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            };
+            let edges = [e(&p[1], &p[2]), e(&p[2], &p[0]), e(&p[0], &p[1])];
+            let min = edges.iter().cloned().fold(f64::INFINITY, f64::min);
+            let max = edges.iter().cloned().fold(0.0, f64::max);
+            // Reject slivers: area at least 5% of the equilateral triangle on the longest edge.
+            let u = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
+            let v = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
+            let c = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            let area = 0.5 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            (min > 0.05 && area > 0.05 * 0.433 * max * max).then(|| (p, f.map(|x| x * min)))
+        })
+}
+
+fn msp(p: &[Vec3; 3], r: &[f64; 3]) -> f64 {
+    msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]).radius
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn msp_replay_equals_plain_bisection((p, r) in throat()) {
+        let fast = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        let plain = msp_yade_plain(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        prop_assert_eq!(fast.radius.to_bits(), plain.radius.to_bits());
+        prop_assert!(fast.radius.is_finite() && fast.radius > 0.0);
+    }
+
+    #[test]
+    fn msp_permutation_changes_only_the_last_digits((p, r) in throat()) {
+        let base = msp(&p, &r);
+        for perm in [[1, 2, 0], [2, 0, 1], [1, 0, 2], [0, 2, 1], [2, 1, 0]] {
+            let q = perm.map(|i| p[i]);
+            let s = perm.map(|i| r[i]);
+            let got = msp(&q, &s);
+            prop_assert!((got - base).abs() <= 1e-12 * base, "perm {:?}: {} vs {}", perm, got, base);
+        }
+    }
+
+    #[test]
+    fn msp_scales_with_the_lengths((p, r) in throat_with(0.45), k in -20i32..10, d in -6i32..4) {
+        // With every pair apart (radii below half the shortest edge), Yade's absolute floors
+        // (r_min = 1e-11 when no pair has a gap, 1e-10 for a negative inscribed radius) do not
+        // enter, and powers of two scale every floating-point operation exactly: bitwise.
+        let s = 2f64.powi(k);
+        let m = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        let sc = |x: f64| x * s;
+        let q = p.map(|c| c.map(sc));
+        let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
+        prop_assert_eq!(got.radius, m.radius * s);
+        // Decimal factors: 1e-12 on the closed-form branches; on the bisection branch Yade's
+        // answer is only defined to its tolerance 1e-6·r_max (a midpoint within rounding of
+        // the root can go either way), and that is the bound.
+        let s = 10f64.powi(d);
+        let q = p.map(|c| c.map(|x| x * s));
+        let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
+        let rel = (got.radius / (m.radius * s) - 1.0).abs();
+        if m.branch == MspBranch::Bisect {
+            prop_assert!(rel < 1e-6, "{} vs {}", got.radius, m.radius * s);
+        } else {
+            prop_assert!(rel < 1e-12, "{} vs {}", got.radius, m.radius * s);
+        }
+    }
+
+    #[test]
+    fn body_scan_fast_equals_full(c in prop::array::uniform4(point()), f in prop::array::uniform4(0.1f64..0.45)) {
+        let v: [CellVertex; 4] = std::array::from_fn(|i| CellVertex::Sphere { center: c[i], radius: f[i] });
+        let fast = body_radius_yade(&v, false);
+        let full = body_radius_yade_full_scan(&v, false);
+        prop_assert_eq!(fast.radius.to_bits(), full.radius.to_bits());
+        prop_assert_eq!(fast.end, full.end);
+    }
+
+    #[test]
+    fn volumes_scale_as_the_cube(c in prop::array::uniform4(point()), f in prop::array::uniform4(0.1f64..0.45), k in -6i32..4) {
+        let s = 10f64.powi(k);
+        let v: [CellVertex; 4] = std::array::from_fn(|i| CellVertex::Sphere { center: c[i], radius: f[i] });
+        let w: [CellVertex; 4] = std::array::from_fn(|i| CellVertex::Sphere { center: c[i].map(|x| x * s), radius: f[i] * s });
+        let vol = cell_volume(&v, WallVolumeConstants::YadeLiteral);
+        prop_assume!(vol.abs() > 1e-6);
+        let s3 = s * s * s;
+        prop_assert!((cell_volume(&w, WallVolumeConstants::YadeLiteral) / (vol * s3) - 1.0).abs() < 1e-12);
+        let solid = solid_volume_yade(&v);
+        prop_assert!((solid_volume_yade(&w) / (solid * s3) - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn symmetric_configuration_gives_symmetric_results() {
+    // A regular tetrahedron of equal spheres: every facet has the same MS-P radius and the
+    // four solid angles are equal, whatever the vertex order.
+    let a = 2.2;
+    let h = (2.0f64 / 3.0).sqrt() * a;
+    let c = [
+        [0.0, 0.0, 0.0],
+        [a, 0.0, 0.0],
+        [a / 2.0, a * 3f64.sqrt() / 2.0, 0.0],
+        [a / 2.0, a * 3f64.sqrt() / 6.0, h],
+    ];
+    let facets = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+    let radii: Vec<f64> = facets
+        .iter()
+        .map(|f| msp(&f.map(|i| c[i]), &[1.0; 3]))
+        .collect();
+    for r in &radii {
+        assert!((r / radii[0] - 1.0).abs() < 1e-12, "{radii:?}");
+    }
+    let v: [CellVertex; 4] = std::array::from_fn(|i| CellVertex::Sphere {
+        center: c[i],
+        radius: 1.0,
+    });
+    let mut w = v;
+    w.swap(0, 3);
+    w.swap(1, 2);
+    let (s1, s2) = (solid_volume_yade(&v), solid_volume_yade(&w));
+    assert!((s1 / s2 - 1.0).abs() < 1e-14);
+    assert_eq!(
+        body_radius_yade(&v, false).radius,
+        body_radius_yade(&w, false).radius
+    );
+}
