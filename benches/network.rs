@@ -25,14 +25,11 @@ fn bench_network(c: &mut Criterion) {
             continue;
         }
         let (packing, _) = read_packing(&path).expect("bundled packing");
-        for profile in [Profile::Yade] {
-            let options = NetworkOptions::for_profile(profile);
-            group.bench_function(format!("{name}/{}", profile.name()), |b| {
-                b.iter(|| {
-                    build_network(&packing, None, &options, Default::default(), true).unwrap()
-                })
-            });
-        }
+        let profile = Profile::Yade;
+        let options = NetworkOptions::for_profile(profile);
+        group.bench_function(format!("{name}/{}", profile.name()), |b| {
+            b.iter(|| build_network(&packing, None, &options, Default::default(), true).unwrap())
+        });
     }
     group.finish();
 }
