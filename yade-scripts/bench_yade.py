@@ -17,7 +17,7 @@ import numpy
 import twophase_common as tc
 import twophase_yade as ty
 
-ENV_NAMES = ["PACKING", "OUT", "STEPS", "PC_START", "PC_STEP", "SURFACE_TENSION", "NORM_LENGTH"]
+ENV_NAMES = ["PACKING", "OUT", "LAYOUT", "STEPS", "PC_START", "PC_STEP", "SURFACE_TENSION", "NORM_LENGTH"]
 
 t0 = time.perf_counter()
 packing_path = tc.env_str("PACKING", required=True)
@@ -36,14 +36,16 @@ pgs = [float(v) for v in numpy.arange(sched["pc_start"], sched["pc_start"] + (st
 gamma, L = sched["gamma"], sched["norm_length"]
 
 t_scene = time.perf_counter()
-n = ty.build_scene(spheres)
-e = ty.make_engine(n, [0, 0, -1e8, 0, 0, 0])
+layout = ty.choose_layout(len(spheres), tc.env_str("LAYOUT"))
+scene = ty.Scene(spheres, layout)
+n = scene.n
+e = scene.make_engine([0, 0, -1e8, 0, 0, 0])
 e.isPhaseTrapped = True
 scene_s = time.perf_counter() - t_scene
 t_init = time.perf_counter()
 e.initialization()
 initialization_s = time.perf_counter() - t_init
-ty.check_engine_ids(e, n)
+scene.check_engine_ids(e)
 e.surfaceTension = gamma
 
 invasion_s = []
@@ -61,6 +63,7 @@ result = {
     "cgal_version": tc.cgal_version(),
     "script": "yade-scripts/bench_yade.py",
     "packing": packing_path,
+    "scene_layout": layout,
     "spheres": n,
     "cells": e.nCells(),
     "steps": steps,

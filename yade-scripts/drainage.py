@@ -22,7 +22,7 @@ import twophase_common as tc
 import twophase_yade as ty
 
 ENV_NAMES = ["PACKING", "OUT", "PC_START", "PC_STEP", "PC_END", "SURFACE_TENSION", "NORM_LENGTH",
-             "PC_NORM_LENGTH", "ENGINE"]
+             "PC_NORM_LENGTH", "ENGINE", "LAYOUT"]
 
 t0 = time.perf_counter()
 packing_path = tc.env_str("PACKING", required=True)
@@ -40,17 +40,19 @@ D = sched["pc_norm_length"]
 
 results = tc.ResultsDir(out)
 try:
-    n = ty.build_scene(spheres)
-    e = ty.make_engine(n, [0, 0, -1e8, 0, 0, 0], engine_class)  # the example's initial values
+    layout = ty.choose_layout(len(spheres), tc.env_str("LAYOUT"))
+    scene = ty.Scene(spheres, layout)
+    n = scene.n
+    e = scene.make_engine([0, 0, -1e8, 0, 0, 0], engine_class)  # the example's initial values
     e.isPhaseTrapped = True
     t_init = time.perf_counter()
     e.initialization()
     initialization_s = time.perf_counter() - t_init
-    ty.check_engine_ids(e, n)
+    scene.check_engine_ids(e)
     e.surfaceTension = gamma  # the example sets it after initialization(); only invasion() uses it
 
     nc = e.nCells()
-    verts = ty.cell_vertices(e)
+    verts = scene.cell_vertices(e)
     pimposed = [bool(e.getCellPImposed(c)) for c in range(nc)]
     for c in range(nc):
         if pimposed[c] != (ty.reservoir_of(verts[c], n) != "none"):
@@ -129,6 +131,7 @@ try:
         "script": "yade-scripts/drainage.py",
         "packing": packing_path,
         "packing_abs": os.path.abspath(packing_path),
+        "scene_layout": layout,
         "engine": ty.engine_settings(e),
         "schedule": tc.schedule_json(sched, len(pgs)),
         "gamma": gamma,

@@ -14,7 +14,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import twophase_common as tc
 import twophase_yade as ty
 
-ENV_NAMES = ["PACKING", "OUT"]
+ENV_NAMES = ["PACKING", "OUT", "LAYOUT"]
 
 t0 = time.perf_counter()
 packing_path = tc.env_str("PACKING", required=True)
@@ -22,16 +22,18 @@ out = tc.env_str("OUT", required=True)
 spheres = tc.read_packing(packing_path)
 results = tc.ResultsDir(out)
 try:
-    n = ty.build_scene(spheres)
-    e = ty.make_engine(n, [0, 0, -1e8, 0, 0, 0])  # the example's initial values
+    layout = ty.choose_layout(len(spheres), tc.env_str("LAYOUT"))
+    scene = ty.Scene(spheres, layout)
+    n = scene.n
+    e = scene.make_engine([0, 0, -1e8, 0, 0, 0])  # the example's initial values
     t_init = time.perf_counter()
     e.initialization()
     initialization_s = time.perf_counter() - t_init
-    ty.check_engine_ids(e, n)
+    scene.check_engine_ids(e)
 
     t_export = time.perf_counter()
     nc = e.nCells()
-    verts = ty.cell_vertices(e)
+    verts = scene.cell_vertices(e)
     facets = ty.facet_map(verts)
 
     # --- pores ---------------------------------------------------------------------------
@@ -109,6 +111,7 @@ try:
         "script": "yade-scripts/network.py",
         "packing": packing_path,
         "packing_abs": os.path.abspath(packing_path),
+        "scene_layout": layout,
         "engine": ty.engine_settings(e),
         "counts": {
             "spheres": n,

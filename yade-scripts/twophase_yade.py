@@ -1,12 +1,16 @@
-# Yade-side helpers shared by network.py, drainage.py and bench_yade.py: build a spheres-only
-# scene from a packing and a TwoPhaseFlowEngine with the twophase id conventions, and read the
-# pore network back out of the engine.
+# Yade-side helpers shared by network.py, drainage.py and bench_yade.py: build the Yade scene of
+# a packing and a TwoPhaseFlowEngine with the twophase id conventions, and read the pore network
+# back out of the engine.
 #
-# Id conventions (the results-directory contract): spheres are bodies 0..N-1 in packing-file
-# order; there are no wall bodies; the six fictitious wall spheres get ids N..N+5 in the order
-# xmin, xmax, ymin, ymax, zmin, zmax.  Yade does this when idOffset = -1 is set before
-# initialization() (it then sets idOffset = len(O.bodies) and wallIds = [N..N+5]).  With the
-# default idOffset = 0 the wall ids collide with spheres 0..5 (an Eigen assertion abort in 2023.02a).
+# Id conventions (the results-directory contract): spheres are 0..N-1 in packing-file order; the
+# six fictitious wall spheres are N..N+5 in the order xmin, xmax, ymin, ymax, zmin, zmax.
+# Layout `spheres-only` (used for N <= 32767): the scene has the spheres as bodies 0..N-1 and no
+# wall bodies, and idOffset = -1 is set before initialization() (Yade then sets idOffset =
+# len(O.bodies) = N and wallIds = [N..N+5]), so Yade's ids are the contract's.  With the default
+# idOffset = 0 the wall ids would collide with spheres 0..5 (an Eigen assertion abort in 2023.02a).
+# Layout `walls-first` (needed for N > 32767, see SHORT_MAX): the example's scene, aabbWalls as
+# bodies 0..5 then spheres 6..N+5, default wallIds; ids are mapped (wall k -> N+k, body b -> b-6).
+# check_wall_ids.py checks that both layouts give the same network.
 
 import twophase_common as tc
 
@@ -23,42 +27,95 @@ BND_COND_IS_PRESSURE = [0, 0, 1, 1, 0, 0]
 FACET_VERTICES = [(1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2)]
 
 
-def build_scene(spheres):
-    """Append the spheres as bodies 0..N-1 (file order) to an empty scene."""
-    if len(O.bodies) != 0:
-        tc.die("internal: the scene is not empty (%d bodies)" % len(O.bodies))
-    ids = O.bodies.append([utils.sphere((x, y, z), r) for (x, y, z, r) in spheres])
-    if list(ids) != list(range(len(spheres))):
-        tc.die("internal: sphere body ids are not 0..N-1")
-    for i, (x, y, z, r) in enumerate(spheres):
-        b = O.bodies[i]
-        p = b.state.pos
-        if (float(p[0]), float(p[1]), float(p[2]), float(b.shape.radius)) != (x, y, z, r):
-            tc.die("internal: body %d does not hold the packing's sphere exactly" % i)
-    return len(spheres)
+# Network::idOffset (the C++ member the wall ids are offset by) is a `short` in Yade 2023.02a
+# (lib/triangulation/Network.hpp), while FlowEngine::idOffset is an int.  With idOffset = -1 Yade
+# sets it to len(O.bodies) = N, which wraps for N > 32767 (40000 -> -25536) and boundary(id)
+# then indexes its fixed boundaries[6] array far out of range: initialization() segfaults
+# (seen at N = 40000).  Such packings use the example's layout instead.
+SHORT_MAX = 32767
+
+LAYOUTS = ("spheres-only", "walls-first")
+
+
+def choose_layout(n, requested=None):
+    """`spheres-only` (bodies 0..N-1, no wall bodies, idOffset = -1: walls N..N+5) when N fits in
+    Yade's short idOffset, else `walls-first` (the example's layout: aabbWalls bodies 0..5 =
+    xmin..zmax, spheres 6..N+5, default wallIds [0..5]; ids are mapped back to the contract's).
+    LAYOUT=spheres-only|walls-first|auto overrides."""
+    if requested in (None, "", "auto"):
+        return "spheres-only" if n <= SHORT_MAX else "walls-first"
+    if requested not in LAYOUTS:
+        tc.die("LAYOUT=%r: expected auto, spheres-only or walls-first" % requested)
+    if requested == "spheres-only" and n > SHORT_MAX:
+        tc.die("LAYOUT=spheres-only needs N <= %d (Yade's Network::idOffset is a short); N = %d" % (SHORT_MAX, n))
+    return requested
+
+
+class Scene:
+    """The Yade scene of a packing and the id mapping between Yade body ids and the contract's ids
+    (spheres 0..N-1 in file order, walls N..N+5 = xmin, xmax, ymin, ymax, zmin, zmax)."""
+
+    def __init__(self, spheres, layout):
+        if len(O.bodies) != 0:
+            tc.die("internal: the scene is not empty (%d bodies)" % len(O.bodies))
+        self.n = n = len(spheres)
+        self.layout = layout
+        if layout == "walls-first":
+            from yade.minieigenHP import Vector3
+            lo = Vector3(*[min(s[k] - s[3] for s in spheres) for k in range(3)])
+            hi = Vector3(*[max(s[k] + s[3] for s in spheres) for k in range(3)])
+            # zero thickness; their positions do not matter with boundaryUseMaxMin = True (default),
+            # the fictitious walls come from the sphere extents either way
+            wall_ids = O.bodies.append(utils.aabbWalls((lo, hi), thickness=0))
+            if list(wall_ids) != list(range(6)):
+                tc.die("internal: wall body ids are not 0..5")
+            self.offset = 6
+        else:
+            self.offset = 0
+        ids = O.bodies.append([utils.sphere((x, y, z), r) for (x, y, z, r) in spheres])
+        if list(ids) != list(range(self.offset, self.offset + n)):
+            tc.die("internal: sphere body ids are not %d..%d" % (self.offset, self.offset + n - 1))
+        for i, (x, y, z, r) in enumerate(spheres):
+            b = O.bodies[i + self.offset]
+            p = b.state.pos
+            if (float(p[0]), float(p[1]), float(p[2]), float(b.shape.radius)) != (x, y, z, r):
+                tc.die("internal: body %d does not hold the packing's sphere %d exactly" % (i + self.offset, i))
+
+    def contract_id(self, yade_id):
+        """Yade vertex id (body id or wall id) -> contract id."""
+        if self.layout == "walls-first":
+            return self.n + yade_id if yade_id < 6 else yade_id - 6
+        return yade_id
+
+    def make_engine(self, bnd_cond_value, engine_class="TwoPhaseFlowEngine"):
+        """A TwoPhaseFlowEngine (or the example's deprecated subclass UnsaturatedEngine);
+        initialization() is *not* called here."""
+        if engine_class not in ENGINE_CLASSES:
+            tc.die("ENGINE=%r: expected one of %s" % (engine_class, ", ".join(sorted(ENGINE_CLASSES))))
+        e = ENGINE_CLASSES[engine_class]()
+        if self.layout == "spheres-only":
+            e.idOffset = -1  # must be set before initialization(): walls become N..N+5
+        e.bndCondIsPressure = BND_COND_IS_PRESSURE
+        e.bndCondValue = list(bnd_cond_value)
+        return e
+
+    def check_engine_ids(self, e):
+        """After initialization(): the engine's wall ids are the expected ones."""
+        n = self.n
+        wall_ids = [int(w) for w in e.wallIds]
+        expect = (n, list(range(n, n + 6))) if self.layout == "spheres-only" else (0, list(range(6)))
+        if (int(e.idOffset), wall_ids) != expect:
+            tc.die("after initialization() idOffset=%s wallIds=%s, expected %d and %s"
+                   % (e.idOffset, wall_ids, expect[0], expect[1]))
+        return wall_ids
+
+    def cell_vertices(self, e):
+        """Per cell id, the 4 vertex ids (contract ids) in Yade/CGAL storage order."""
+        m = self.contract_id
+        return [[m(int(v)) for v in e.getVertices(c)] for c in range(e.nCells())]
 
 
 ENGINE_CLASSES = {"TwoPhaseFlowEngine": TwoPhaseFlowEngine, "UnsaturatedEngine": UnsaturatedEngine}
-
-
-def make_engine(n_spheres, bnd_cond_value, engine_class="TwoPhaseFlowEngine"):
-    """A TwoPhaseFlowEngine (or the example's deprecated subclass UnsaturatedEngine) with walls
-    N..N+5; initialization() is *not* called here."""
-    if engine_class not in ENGINE_CLASSES:
-        tc.die("ENGINE=%r: expected one of %s" % (engine_class, ", ".join(sorted(ENGINE_CLASSES))))
-    e = ENGINE_CLASSES[engine_class]()
-    e.idOffset = -1  # must be set before initialization(): walls become N..N+5
-    e.bndCondIsPressure = BND_COND_IS_PRESSURE
-    e.bndCondValue = list(bnd_cond_value)
-    return e
-
-
-def check_engine_ids(e, n):
-    wall_ids = [int(w) for w in e.wallIds]
-    if int(e.idOffset) != n or wall_ids != list(range(n, n + 6)):
-        tc.die("after initialization() idOffset=%s wallIds=%s, expected %d and %s"
-               % (e.idOffset, wall_ids, n, list(range(n, n + 6))))
-    return wall_ids
 
 
 def engine_settings(e):
@@ -76,11 +133,6 @@ def engine_settings(e):
         "drainageFirst": bool(e.drainageFirst),
         "surfaceTension": float(e.surfaceTension),
     }
-
-
-def cell_vertices(e):
-    """Per cell id, the 4 vertex ids in Yade/CGAL storage order."""
-    return [[int(v) for v in e.getVertices(c)] for c in range(e.nCells())]
 
 
 def facet_map(verts):
