@@ -11,7 +11,7 @@
 # (TwoPhaseFlowEngine, default, or the example's UnsaturatedEngine).
 #
 # Per step: bndCondValue = [0,0,(-1.0)*pg*gamma/NORM_LENGTH,0,0,0] (P_w at ymin lowered, P_n at
-# ymax = 0), invasion().  isPhaseTrapped = True.
+# ymax = 0), invasion().  isPhaseTrapped = True.  Scene and ids as network.py (LAYOUT).
 
 import os
 import sys

@@ -5,6 +5,8 @@
 #
 # Scene: spheres only, bodies 0..N-1 in file order; walls N..N+5 = xmin,xmax,ymin,ymax,zmin,zmax
 # (idOffset = -1); bndCondIsPressure = [0,0,1,1,0,0]; boundaryUseMaxMin default (True).
+# For N > 32767 the example's layout (wall bodies 0..5) with ids mapped back, see twophase_yade.py;
+# LAYOUT=auto|spheres-only|walls-first.
 
 import os
 import sys
