@@ -1,1 +1,261 @@
-//! Comparison of two results directories (filled in by the compare work).
+//! Comparison of two results directories (Rust and Yade, or two Rust runs): match pores and
+//! throats by sorted vertex ids, WRC rows by step, forces by (step, body); summarise the
+//! differences per quantity; gate them on a tolerances file; render an agreement report.
+//!
+//! It owns reading the results-directory contract (see `ARCHITECTURE.md`) for comparison only; it
+//! computes no physics and never writes into a results directory.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! use twophase::compare::{compare_dirs, Tolerances};
+//! let tol = Tolerances::from_file(Path::new("reference-data/case/tolerances.toml"))?;
+//! let agreement = compare_dirs(Path::new("results"), Path::new("reference-data/case/yade"), Some(&tol))?;
+//! println!("{}", agreement.to_markdown());
+//! std::process::exit(agreement.exit_code().into());
+//! # Ok::<(), twophase::compare::CompareError>(())
+//! ```
+//!
+//! Files by concern: `table` (CSV reading), `matching` (keys), `stats` (differences and their
+//! summaries), `quantity` (the comparisons all tables share), `pores`, `throats`, `drainage`
+//! (WRC and pore states), `forces`, `strain`, `provenance` (run.json), `tolerances`,
+//! `agreement` (the result as data) and `report` (Markdown).
+
+mod agreement;
+mod drainage;
+mod error;
+mod forces;
+mod matching;
+mod pores;
+mod provenance;
+mod quantity;
+mod report;
+mod stats;
+mod strain;
+mod table;
+mod throats;
+mod tolerances;
+
+pub use agreement::{Agreement, FileStatus, Gate, Note, ProvenanceField, Row, Section, Worst};
+pub use error::CompareError;
+pub use report::{number, statistic};
+pub use stats::{relative_difference, summarize, NonFinite, Summary};
+pub use strain::SWELL_FRACTION;
+pub use tolerances::{
+    DrainageTolerances, ForcesTolerances, NetworkTolerances, PoreTolerances, StrainTolerances,
+    ThroatTolerances, Tolerances,
+};
+
+use std::path::Path;
+
+/// The contract files, in report order.
+pub const CONTRACT_FILES: [&str; 6] = [
+    pores::FILE,
+    throats::FILE,
+    drainage::WRC_FILE,
+    drainage::STATES_FILE,
+    forces::FILE,
+    provenance::FILE,
+];
+
+/// Reads `file` from both directories, in parallel.
+fn read_both<T: Send>(
+    a: &Path,
+    b: &Path,
+    file: &str,
+    read: fn(&Path) -> Result<T, CompareError>,
+) -> Result<(T, T), CompareError> {
+    let (ra, rb) = rayon::join(|| read(&a.join(file)), || read(&b.join(file)));
+    Ok((ra?, rb?))
+}
+
+/// Compares every contract file present in both `a` and `b`. With `tolerances`, the quantities
+/// they name are gated (see [`Agreement::passed`]); a file they need but one side lacks is an
+/// error. Errors mean unusable input: a missing directory, a required file or column missing,
+/// malformed CSV, duplicate keys, different pc schedules, or no file in common.
+pub fn compare_dirs(
+    a: &Path,
+    b: &Path,
+    tolerances: Option<&Tolerances>,
+) -> Result<Agreement, CompareError> {
+    for dir in [a, b] {
+        if !dir.is_dir() {
+            return Err(CompareError::NotADirectory {
+                dir: dir.to_path_buf(),
+            });
+        }
+    }
+    let files: Vec<FileStatus> = CONTRACT_FILES
+        .iter()
+        .map(|&file| FileStatus {
+            file,
+            in_a: a.join(file).is_file(),
+            in_b: b.join(file).is_file(),
+        })
+        .collect();
+    let both = |file: &str| files.iter().any(|f| f.file == file && f.in_a && f.in_b);
+    let requirements = tolerances.map(Tolerances::requirements).unwrap_or_default();
+    for req in &requirements {
+        for dir in [a, b] {
+            if !dir.join(req.file).is_file() {
+                return Err(CompareError::RequiredFileMissing {
+                    file: req.file,
+                    dir: dir.to_path_buf(),
+                    reason: req.reason,
+                });
+            }
+        }
+    }
+    if !CONTRACT_FILES
+        .iter()
+        .any(|&f| f != provenance::FILE && both(f))
+    {
+        return Err(CompareError::NothingInCommon {
+            a: a.to_path_buf(),
+            b: b.to_path_buf(),
+            files: CONTRACT_FILES[..5].join(", "),
+        });
+    }
+
+    let mut sections = Vec::new();
+    if both(pores::FILE) {
+        let (pa, pb) = read_both(a, b, pores::FILE, pores::read)?;
+        sections.push(pores::compare(&pa, &pb, tolerances));
+    }
+    if both(throats::FILE) {
+        let (ta, tb) = read_both(a, b, throats::FILE, throats::read)?;
+        sections.push(throats::compare(&ta, &tb, tolerances));
+    }
+    if both(drainage::WRC_FILE) {
+        let (wa, wb) = read_both(a, b, drainage::WRC_FILE, drainage::read_wrc)?;
+        for req in requirements.iter().filter(|r| r.column.is_some()) {
+            for (dir, t) in [(a, &wa), (b, &wb)] {
+                if !t.has_strain {
+                    return Err(CompareError::RequiredColumnMissing {
+                        file: req.file,
+                        column: drainage::STRAIN_COLUMN,
+                        dir: dir.to_path_buf(),
+                        reason: req.reason,
+                    });
+                }
+            }
+        }
+        drainage::check_schedules(&wa, &wb)?;
+        sections.push(drainage::compare_wrc(&wa, &wb, tolerances));
+        if wa.has_strain && wb.has_strain {
+            sections.push(strain::compare(&wa, &wb, tolerances));
+        }
+    }
+    if both(drainage::STATES_FILE) {
+        let (sa, sb) = read_both(a, b, drainage::STATES_FILE, drainage::read_states)?;
+        sections.push(drainage::compare_states(&sa, &sb, tolerances));
+    }
+    if both(forces::FILE) {
+        let (fa, fb) = read_both(a, b, forces::FILE, forces::read)?;
+        sections.push(forces::compare(&fa, &fb, tolerances));
+    }
+    let run = |dir: &Path| Some(dir.join(provenance::FILE)).filter(|p| p.is_file());
+    let (ra, rb) = (run(a), run(b));
+    let (provenance, provenance_notes) = provenance::compare(ra.as_deref(), rb.as_deref());
+
+    Ok(Agreement {
+        a: a.to_path_buf(),
+        b: b.to_path_buf(),
+        tolerances: tolerances.map(|t| {
+            t.source
+                .as_ref()
+                .map_or("given".to_string(), |p| p.display().to_string())
+        }),
+        files,
+        provenance,
+        provenance_notes,
+        sections,
+    })
+}
+
+/// The process exit code of a comparison: 0 when every gated tolerance holds, 1 when one fails,
+/// 2 when the input is unusable.
+pub fn exit_code(result: &Result<Agreement, CompareError>) -> u8 {
+    match result {
+        Ok(agreement) => agreement.exit_code(),
+        Err(_) => CompareError::EXIT_CODE,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PORES: &str = "v0,v1,v2,v3,n_walls,volume,void_volume,body_radius,reservoir\n\
+                         0,1,2,3,0,1,0.5,0.2,none\n1,2,3,4,0,2,1,0.3,W\n";
+
+    fn dir_with(files: &[(&str, &str)]) -> tempfile::TempDir {
+        let d = tempfile::tempdir().unwrap();
+        for (name, text) in files {
+            std::fs::write(d.path().join(name), text).unwrap();
+        }
+        d
+    }
+
+    #[test]
+    fn exit_codes() {
+        let a = dir_with(&[("pores.csv", PORES)]);
+        let b = dir_with(&[("pores.csv", &PORES.replace("0,2,1,0.3,W", "0,2.5,1,0.3,W"))]);
+        let r = compare_dirs(a.path(), b.path(), None);
+        assert_eq!(exit_code(&r), 0);
+        let tol =
+            Tolerances::from_toml("[network.pores]\nvolume = 1e-12\n", Path::new("t")).unwrap();
+        let r = compare_dirs(a.path(), b.path(), Some(&tol));
+        assert_eq!(exit_code(&r), 1);
+        let tol = Tolerances::from_toml("[network.pores]\nvolume = 0.2\n", Path::new("t")).unwrap();
+        assert_eq!(exit_code(&compare_dirs(a.path(), b.path(), Some(&tol))), 0);
+        let r = compare_dirs(a.path(), &a.path().join("nope"), None);
+        assert_eq!(exit_code(&r), 2);
+    }
+
+    #[test]
+    fn required_files_and_files_in_common() {
+        let a = dir_with(&[("pores.csv", PORES)]);
+        let b = dir_with(&[("pores.csv", PORES), ("forces.csv", "step,body,fx,fy,fz\n")]);
+        let agreement = compare_dirs(a.path(), b.path(), None).unwrap();
+        let forces = agreement
+            .files
+            .iter()
+            .find(|f| f.file == "forces.csv")
+            .unwrap();
+        assert!(!forces.in_a && forces.in_b);
+        assert!(agreement.section("forces.csv").is_none());
+        let tol = Tolerances::from_toml("[forces]\nrel_to_max = 1e-12\n", Path::new("t")).unwrap();
+        let err = compare_dirs(a.path(), b.path(), Some(&tol)).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                CompareError::RequiredFileMissing {
+                    file: "forces.csv",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        let c = dir_with(&[("forces.csv", "step,body,fx,fy,fz\n")]);
+        let err = compare_dirs(a.path(), c.path(), None).unwrap_err();
+        assert!(matches!(err, CompareError::NothingInCommon { .. }), "{err}");
+    }
+
+    #[test]
+    fn strain_tolerances_need_the_strain_column() {
+        let wrc = "step,pc,pc_norm,sw,n_drained,n_trapped\n0,1,1,1,0,0\n";
+        let a = dir_with(&[("wrc.csv", wrc)]);
+        let tol = Tolerances::from_toml("[strain]\npeak_rel = 0.1\n", Path::new("t")).unwrap();
+        let err = compare_dirs(a.path(), a.path(), Some(&tol)).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                CompareError::RequiredColumnMissing {
+                    column: "strain_yy",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+    }
+}
