@@ -7,8 +7,62 @@
 
 use super::error::CompareError;
 use std::collections::HashMap;
-use std::hash::Hash;
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 use std::path::{Path, PathBuf};
+
+/// A fast, non-cryptographic hasher for id keys: FxHash-style mixing per word, then the
+/// murmur3 finaliser, because hashbrown picks buckets by the low bits, which a bare
+/// multiply leaves poorly mixed. The keys come from our own files, so hash flooding is not a
+/// concern; SipHash cost a quarter of the run time on 480k throats.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct IdHasher(u64);
+
+impl IdHasher {
+    #[inline]
+    fn add(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0xf135_7aea_2e62_a9c5);
+    }
+}
+
+impl Hasher for IdHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        // Id arrays arrive here as whole u32s; no slice copies (they are slow with debug checks).
+        let mut words = bytes.chunks_exact(4);
+        for w in &mut words {
+            self.add(u64::from(u32::from_le_bytes([w[0], w[1], w[2], w[3]])));
+        }
+        for &b in words.remainder() {
+            self.add(u64::from(b));
+        }
+    }
+    #[inline]
+    fn write_u32(&mut self, i: u32) {
+        self.add(u64::from(i));
+    }
+    #[inline]
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+    #[inline]
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+    #[inline]
+    fn write_i64(&mut self, i: i64) {
+        self.add(i as u64);
+    }
+    fn finish(&self) -> u64 {
+        let mut h = self.0;
+        h ^= h >> 33;
+        h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        h ^= h >> 33;
+        h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+        h ^ (h >> 33)
+    }
+}
+
+pub(crate) type IdMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
 
 /// A row key that can be shown in a report.
 pub(crate) trait Key: Copy + Eq + Hash {
@@ -47,13 +101,13 @@ pub(crate) trait Keyed {
 pub(crate) struct Indexed<T: Keyed> {
     pub file: PathBuf,
     pub rows: Vec<T>,
-    pub index: HashMap<T::Key, usize>,
+    pub index: IdMap<T::Key, usize>,
 }
 
 impl<T: Keyed> Indexed<T> {
     /// Indexes `rows`; a key that appears twice is an error naming both lines.
     pub fn new(file: &Path, rows: Vec<T>) -> Result<Self, CompareError> {
-        let mut index = HashMap::with_capacity(rows.len());
+        let mut index = IdMap::with_capacity_and_hasher(rows.len(), Default::default());
         for (i, row) in rows.iter().enumerate() {
             if let Some(first) = index.insert(row.key(), i) {
                 return Err(CompareError::DuplicateKey {

@@ -15,7 +15,7 @@ pub(crate) const LIST_FIRST: usize = 5;
 pub(crate) struct Compared {
     pub row: Row,
     pub notes: Vec<Note>,
-    /// The matched pair holding the maximum.
+    /// The matched pair holding the maximum, when it is > 0.
     pub worst_pair: Option<(usize, usize)>,
 }
 
@@ -109,13 +109,16 @@ pub(crate) fn compare_pairs<T: Keyed>(
         row.median = Some(s.median);
         row.p99 = Some(s.p99);
         row.max = Some(s.max);
-        let (i, j) = m.pairs[s.argmax];
-        worst_pair = Some((i, j));
-        row.worst = Some(Worst {
-            key: a.rows[i].key().describe(),
-            a: show_a(&a.rows[i]),
-            b: show_b(&b.rows[j]),
-        });
+        // Where every difference is 0 there is no worst entry to show.
+        if s.max > 0.0 {
+            let (i, j) = m.pairs[s.argmax];
+            worst_pair = Some((i, j));
+            row.worst = Some(Worst {
+                key: a.rows[i].key().describe(),
+                a: show_a(&a.rows[i]),
+                b: show_b(&b.rows[j]),
+            });
+        }
     }
     let mut notes = Vec::new();
     if same > 0 {

@@ -61,9 +61,13 @@ impl Agreement {
             .map(|(file, row)| format!("{file} {}", row.quantity))
             .collect();
         if self.tolerances.is_none() {
+            let compared = self
+                .files
+                .iter()
+                .filter(|f| f.in_a && f.in_b && f.file != "run.json")
+                .count();
             format!(
-                "**NOT GATED** — no tolerances given; {} files compared, nothing is gated",
-                self.sections.len()
+                "**NOT GATED** — no tolerances given; {compared} files compared, nothing is gated"
             )
         } else if gated == 0 {
             "**PASS** — the tolerances gate nothing that was compared".into()

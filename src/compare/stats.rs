@@ -73,7 +73,7 @@ pub struct Summary {
     pub nonzero: usize,
 }
 
-/// Summarises `values` (NaN is treated as +∞); `None` for an empty slice. O(n log n).
+/// Summarises `values` (NaN is treated as +∞); `None` for an empty slice. O(n).
 pub fn summarize(values: &[f64]) -> Option<Summary> {
     if values.is_empty() {
         return None;
@@ -92,21 +92,28 @@ pub fn summarize(values: &[f64]) -> Option<Summary> {
             nonzero += 1;
         }
     }
-    let mut sorted: Vec<f64> = values.iter().map(|&v| clean(v)).collect();
-    sorted.sort_unstable_by(f64::total_cmp);
-    let n = sorted.len();
-    let median = if n % 2 == 1 {
-        sorted[n / 2]
+    let n = values.len();
+    let rank = ((0.99 * n as f64).ceil() as usize).clamp(1, n);
+    let (median, p99) = if nonzero == 0 {
+        (0.0, 0.0)
     } else {
-        let (lo, hi) = (sorted[n / 2 - 1], sorted[n / 2]);
-        if lo == hi {
-            lo
+        // Two O(n) selections instead of a sort.
+        let mut v: Vec<f64> = values.iter().map(|&v| clean(v)).collect();
+        let p99 = *v.select_nth_unstable_by(rank - 1, f64::total_cmp).1;
+        let (left, &mut hi, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+        let median = if n % 2 == 1 {
+            hi
         } else {
-            lo + (hi - lo) / 2.0
-        }
+            // The left part holds the n/2 smallest values: its maximum is the lower middle.
+            let lo = left.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if lo == hi {
+                lo
+            } else {
+                lo + (hi - lo) / 2.0
+            }
+        };
+        (median, p99)
     };
-    let rank = (0.99 * n as f64).ceil() as usize;
-    let p99 = sorted[rank.clamp(1, n) - 1];
     Some(Summary {
         count: n,
         median,

@@ -204,11 +204,13 @@ pub(crate) fn compare(a: &WrcTable, b: &WrcTable, tol: Option<&Tolerances>) -> S
         row.median = Some(sum.median);
         row.p99 = Some(sum.p99);
         row.max = Some(sum.max);
-        row.worst = Some(Worst {
-            key: format!("step {}", x.step),
-            a: number(x.strain),
-            b: number(y.strain),
-        });
+        if sum.max > 0.0 {
+            row.worst = Some(Worst {
+                key: format!("step {}", x.step),
+                a: number(x.strain),
+                b: number(y.strain),
+            });
+        }
     }
     s.rows.push(row);
     let mut row = base("L2 distance");

@@ -2,7 +2,8 @@
 //! name file, line, column and value, and sorted id keys.
 //!
 //! Columns are found by name, so column order does not matter and unknown extra columns are
-//! ignored. Fields are trimmed of surrounding whitespace.
+//! ignored. Header names and fields are trimmed of surrounding whitespace (by hand: csv's own
+//! trimming allocates a record per row).
 
 use super::error::CompareError;
 use std::fs::File;
@@ -31,13 +32,12 @@ impl CsvTable {
         })?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
-            .trim(csv::Trim::All)
             .from_reader(BufReader::with_capacity(1 << 16, file));
         let header: Vec<String> = reader
             .headers()
             .map_err(|e| csv_error(path, e))?
             .iter()
-            .map(str::to_owned)
+            .map(|h| h.trim().to_owned())
             .collect();
         for (i, name) in header.iter().enumerate() {
             if header[..i].contains(name) {
@@ -142,7 +142,7 @@ impl Row<'_> {
     }
 
     pub fn text(&self, column: &Column) -> &str {
-        self.record.get(column.index).unwrap_or("")
+        self.record.get(column.index).unwrap_or("").trim()
     }
 
     pub fn error(&self, column: &Column, value: &str, expected: &'static str) -> CompareError {
