@@ -219,6 +219,19 @@ mod tests {
     }
 
     #[test]
+    fn id_hasher_spreads_neighbouring_keys_over_the_low_bits() {
+        use std::hash::BuildHasher;
+        let build = BuildHasherDefault::<IdHasher>::default();
+        let mut buckets = std::collections::HashSet::new();
+        for i in 0..4096u32 {
+            buckets.insert(build.hash_one([i, i + 1, i + 2]) & 0xfff);
+        }
+        // 4096 random values in 4096 buckets fill about 63 % of them.
+        assert!(buckets.len() > 2300, "{} buckets", buckets.len());
+        assert_ne!(build.hash_one([1u32, 2, 3]), build.hash_one([1u32, 3, 2]));
+    }
+
+    #[test]
     fn keys_describe_themselves() {
         assert_eq!([1u32, 2, 3, 4].describe(), "[1,2,3,4]");
         assert_eq!(7i64.describe(), "step 7");

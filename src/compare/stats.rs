@@ -199,6 +199,17 @@ mod tests {
     }
 
     #[test]
+    fn all_zero_differences_summarise_to_zero() {
+        let s = summarize(&[0.0; 8]).unwrap();
+        assert_eq!(
+            (s.median, s.p99, s.max, s.argmax, s.nonzero),
+            (0.0, 0.0, 0.0, 0, 0)
+        );
+        let s = summarize(&[0.0, 0.0, 0.0, 4.0]).unwrap();
+        assert_eq!((s.median, s.p99, s.max, s.argmax), (0.0, 4.0, 4.0, 3));
+    }
+
+    #[test]
     fn p99_of_two_hundred_values_is_the_198th() {
         let values: Vec<f64> = (1..=200).map(f64::from).collect();
         assert_eq!(summarize(&values).unwrap().p99, 198.0);
