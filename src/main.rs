@@ -103,7 +103,10 @@ fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
         t.throats_s,
         job.total_s
     );
-    println!("wrote {}/{{pores.csv,throats.csv,run.json}}", a.out.display());
+    println!(
+        "wrote {}/{{pores.csv,throats.csv,run.json}}",
+        a.out.display()
+    );
     Ok(ExitCode::SUCCESS)
 }
 

@@ -94,9 +94,19 @@ pub fn compare_dirs(
         .collect();
     let both = |file: &str| files.iter().any(|f| f.file == file && f.in_a && f.in_b);
     let requirements = tolerances.map(Tolerances::requirements).unwrap_or_default();
+    // A tolerance on a file applies when either directory has that file, and then both must
+    // have it (a truncated or failed run must not pass). When neither has it (a network-only
+    // comparison against a case whose tolerances also cover drainage), it is not applicable
+    // and the report says so.
+    let mut not_applicable = Vec::new();
     for req in &requirements {
-        for dir in [a, b] {
-            if !dir.join(req.file).is_file() {
+        let present = [a, b].map(|dir| dir.join(req.file).is_file());
+        if present == [false, false] {
+            not_applicable.push(format!("{} ({})", req.reason, req.file));
+            continue;
+        }
+        for (dir, here) in [a, b].into_iter().zip(present) {
+            if !here {
                 return Err(CompareError::RequiredFileMissing {
                     file: req.file,
                     dir: dir.to_path_buf(),
@@ -155,7 +165,14 @@ pub fn compare_dirs(
     }
     let run = |dir: &Path| Some(dir.join(provenance::FILE)).filter(|p| p.is_file());
     let (ra, rb) = (run(a), run(b));
-    let (provenance, provenance_notes) = provenance::compare(ra.as_deref(), rb.as_deref());
+    let (provenance, mut provenance_notes) = provenance::compare(ra.as_deref(), rb.as_deref());
+    not_applicable.dedup();
+    if !not_applicable.is_empty() {
+        provenance_notes.push(format!(
+            "tolerances not applied (their files are in neither directory): {}",
+            not_applicable.join(", ")
+        ));
+    }
 
     Ok(Agreement {
         a: a.to_path_buf(),
