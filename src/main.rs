@@ -1,17 +1,15 @@
-//! The twophase command line: parse, call the library, print.
+//! The twophase command line: parse, call the library, print. Each subcommand is one variant of
+//! [`Commands`] and one function; errors end the process with exit code 2.
 
-use anyhow::Result;
+use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+use std::process::ExitCode;
 use twophase::network::ReservoirFaces;
 use twophase::profile::{NetworkOptions, Profile};
 
 #[derive(Parser)]
-#[command(
-    name = "twophase",
-    version,
-    about = "Two-phase pore-scale finite volumes (2PFV), cross-checked against Yade"
-)]
+#[command(name = "twophase", version, about)]
 struct Cli {
     #[command(subcommand)]
     command: Commands,
@@ -24,6 +22,11 @@ enum Commands {
     /// Generate a dense random packing in a box (cloud, compaction, REFD, stabilisation):
     /// the packing file and a run.json beside it.
     Pack(PackArgs),
+    /// Compare two results directories and report their agreement.
+    ///
+    /// Exit code 0: every gated tolerance holds (or nothing is gated); 1: a tolerance fails;
+    /// 2: unusable input.
+    Compare(CompareArgs),
 }
 
 #[derive(Args)]
@@ -73,19 +76,37 @@ struct NetworkArgs {
     profile: Profile,
 }
 
-fn main() {
+#[derive(Args)]
+struct CompareArgs {
+    /// The first results directory (the reference for strain tolerances relative to A).
+    a: PathBuf,
+    /// The second results directory.
+    b: PathBuf,
+    /// Tolerances (TOML) that gate the comparison; without it nothing is gated.
+    #[arg(long, value_name = "FILE")]
+    tolerances: Option<PathBuf>,
+    /// Write the Markdown report here (default: stdout) and print a short summary.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Commands::Network(a) => network(a),
-        Commands::Pack(a) => pack(a),
+    let result = match &cli.command {
+        Commands::Network(args) => network(args),
+        Commands::Compare(args) => compare(args),
+        Commands::Pack(args) => pack(args),
     };
-    if let Err(e) = result {
-        eprintln!("error: {e:#}");
-        std::process::exit(2);
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("twophase: error: {e:#}");
+            ExitCode::from(2)
+        }
     }
 }
 
-fn network(a: NetworkArgs) -> Result<()> {
+fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
     let options = NetworkOptions::for_profile(a.profile);
     let job = twophase::pipeline::network_job(
         &a.packing,
@@ -124,14 +145,35 @@ fn network(a: NetworkArgs) -> Result<()> {
         "wrote {}/{{pores.csv,throats.csv,run.json}}",
         a.out.display()
     );
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
-fn parse_psd(text: &str, by_number: bool) -> Result<twophase::packing::Psd> {
+fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
+    use twophase::compare::{compare_dirs, Tolerances};
+    let tolerances = args
+        .tolerances
+        .as_deref()
+        .map(Tolerances::from_file)
+        .transpose()?;
+    let agreement = compare_dirs(&args.a, &args.b, tolerances.as_ref())?;
+    let markdown = agreement.to_markdown();
+    match &args.report {
+        Some(path) => {
+            twophase::output::write_atomic(path, markdown.as_bytes())
+                .with_context(|| format!("{}: cannot write the report", path.display()))?;
+            print!("{}", agreement.summary());
+            println!("report: {}", path.display());
+        }
+        None => print!("{markdown}"),
+    }
+    Ok(ExitCode::from(agreement.exit_code()))
+}
+
+fn parse_psd(text: &str, by_number: bool) -> anyhow::Result<twophase::packing::Psd> {
     let (sizes, fractions) = text
         .split_once(':')
         .ok_or_else(|| anyhow::anyhow!("--psd {text:?}: expected `d0,d1,...:c0,c1,...`"))?;
-    let list = |t: &str| -> Result<Vec<f64>> {
+    let list = |t: &str| -> anyhow::Result<Vec<f64>> {
         t.split(',')
             .map(|x| {
                 x.trim()
@@ -149,7 +191,7 @@ fn parse_psd(text: &str, by_number: bool) -> Result<twophase::packing::Psd> {
     Ok(psd)
 }
 
-fn pack(a: PackArgs) -> Result<()> {
+fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     use twophase::packing::{generate_packing, GenerateParams, PackingTarget};
     let mut p = GenerateParams {
         n: a.n,
@@ -233,5 +275,5 @@ fn pack(a: PackArgs) -> Result<()> {
         );
     }
     println!("wrote {} and {}", a.out.display(), report_path.display());
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
