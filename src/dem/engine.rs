@@ -111,6 +111,8 @@ pub struct Dem {
     torque: Vec<V3>,
     perm_force: Vec<V3>,
     perm_torque: Vec<V3>,
+    /// Kinematic spheres (Yade's `blockedDOFs = 'xyzXYZ'`): they move with their velocity only.
+    fixed: Vec<bool>,
     walls: [Wall; 6],
     // sphere–sphere pairs in the Verlet list, sorted by (i, j)
     pair_keys: Vec<(u32, u32)>,
@@ -232,6 +234,7 @@ impl Dem {
             torque: vec![V3::zeros(); n],
             perm_force: vec![V3::zeros(); n],
             perm_torque: vec![V3::zeros(); n],
+            fixed: vec![false; n],
             walls,
             pair_keys: Vec::new(),
             pair_state: Vec::new(),
@@ -403,13 +406,15 @@ impl Dem {
     /// Yade's `unbalancedForce()`: mean over spheres of |F + m g| divided by the mean over
     /// contacts of |Fn + Fs|, at the last computed step. Infinite without contacts.
     pub fn unbalanced_force(&self) -> f64 {
-        let n = self.pos.len();
-        let sum_body: f64 = self
-            .force
-            .iter()
-            .zip(&self.mass)
-            .map(|(f, m)| (f + V3::from(self.params.gravity) * *m).norm())
-            .sum();
+        let g = V3::from(self.params.gravity);
+        let mut n = 0usize;
+        let mut sum_body = 0.0;
+        for ((f, m), fixed) in self.force.iter().zip(&self.mass).zip(&self.fixed) {
+            if !fixed {
+                sum_body += (f + g * *m).norm();
+                n += 1;
+            }
+        }
         let mut sum_contact = 0.0;
         let mut count = 0usize;
         for c in self.pair_state.iter().chain(&self.wall_state) {
@@ -493,6 +498,11 @@ impl Dem {
                 c.phys.tan_phi = t_sw;
             }
         }
+    }
+    /// Make sphere `id` kinematic (`true`: all degrees of freedom blocked, it moves with the
+    /// velocity it is given and is left out of the unbalanced force and the time step) or free.
+    pub fn set_sphere_fixed(&mut self, id: usize, fixed: bool) {
+        self.fixed[id] = fixed;
     }
     /// Set a sphere's velocity and angular velocity (tests, imposed kinematics).
     pub fn set_sphere_velocity(&mut self, id: usize, vel: V3, ang_vel: V3) {
@@ -848,7 +858,7 @@ impl Dem {
         let mut new_dt = f64::MAX;
         let mut computed = false;
         for b in 0..n {
-            if k_t[b] == V3::zeros() {
+            if self.fixed[b] || k_t[b] == V3::zeros() {
                 continue;
             }
             let kmax = k_t[b].max();
@@ -959,6 +969,7 @@ impl Dem {
         let gravity = V3::from(self.params.gravity);
         let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
         let (ref_pos, ref_radius, radius) = (&self.ref_pos, &self.ref_radius, &self.radius);
+        let fixed = &self.fixed;
         let damp = |a: &mut V3, v: &V3| {
             for k in 0..3 {
                 let s = a[k] * (v[k] + 0.5 * dt * a[k]);
@@ -967,6 +978,10 @@ impl Dem {
         };
         // returns (|x − x_ref|², r − r_ref) for the Verlet check
         let body = |b: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> (f64, f64) {
+            if fixed[b] {
+                *x += *v * dt;
+                return ((*x - ref_pos[b]).norm_squared(), radius[b] - ref_radius[b]);
+            }
             let mut a = force[b] / mass[b] + gravity;
             damp(&mut a, v);
             *v += a * dt;
