@@ -537,7 +537,7 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
     let d_max = p.psd.sizes[p.psd.sizes.len() - 1];
     let goal = -p.confining_stress;
     let mut friction = p.initial_friction_deg.unwrap_or(match p.target {
-        PackingTarget::Porosity(t) => friction_guess(t),
+        PackingTarget::Porosity(t) => friction_guess(t + p.porosity_tolerance),
         PackingTarget::FixedFriction => 15.0,
     });
     let mut stages = Vec::new();
@@ -633,9 +633,10 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
 }
 
 /// Internal compaction of the cloud at `friction`, with REFD (friction lowered stage by stage,
-/// compaction on) until the porosity reaches the target or the packing is at coarse
-/// equilibrium without friction. Returns the scene and, when the packing ended below the
-/// target porosity already at the first coarse equilibrium, that porosity.
+/// compaction on) until, with the mean stress at its goal, the porosity is in the upper half of
+/// the tolerance band or lower, or the packing is at coarse equilibrium without friction.
+/// Returns the scene and, when the initial friction already gave a porosity below the lower
+/// half band, that porosity (the caller starts again rougher).
 fn compact(
     p: &GenerateParams,
     cloud: &Packing,
@@ -673,8 +674,8 @@ fn compact(
     };
     let mut friction = friction_deg;
     let mut stage_start = dem.iteration();
-    let mut first_equilibrium = true;
     let mut too_dense = None;
+    let band = 0.5 * p.porosity_tolerance;
     loop {
         dem.run(p.check_interval);
         if dem.iteration() >= eq.max_iterations {
@@ -686,30 +687,34 @@ fn compact(
             }
             .into());
         }
+        let equilibrium = at_equilibrium(&dem);
         let target = match p.target {
             PackingTarget::Porosity(t) => t,
             PackingTarget::FixedFriction => {
-                if at_equilibrium(&dem) {
+                if equilibrium {
                     break;
                 }
                 continue;
             }
         };
-        let phi = porosity(&dem);
-        if phi <= target && dem.stress_error() < 0.05 {
-            if first_equilibrium && phi < target - p.porosity_tolerance && friction == friction_deg
-            {
-                too_dense = Some(phi);
+        // judge the porosity only once the stress is at its goal
+        let stress_ok = eq
+            .stress_tolerance
+            .is_none_or(|tol| dem.stress_error() < tol);
+        if stress_ok {
+            let phi = porosity(&dem);
+            if phi <= target + band {
+                if phi < target - band && friction == friction_deg {
+                    too_dense = Some(phi);
+                }
+                break;
             }
-            break;
-        }
-        let equilibrium = at_equilibrium(&dem);
-        if equilibrium {
-            first_equilibrium = false;
         }
         if equilibrium || dem.iteration() - stage_start >= p.refd_iterations {
             if friction == 0.0 {
-                if equilibrium {
+                // frictionless packings keep densifying slowly: stop only at the final
+                // equilibrium tolerance
+                if stress_ok && dem.unbalanced_force() < p.final_equilibrium.unbalanced_tolerance {
                     break;
                 }
             } else {

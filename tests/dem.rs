@@ -1,0 +1,303 @@
+//! Physics and determinism of the DEM and of the packing generator.
+
+use nalgebra::Vector3;
+use twophase::dem::{CompactionParams, Dem, DemParams, Equilibrium, FrictMat, WallMode};
+use twophase::packing::generate::psd_fractions;
+use twophase::packing::{
+    generate_packing, Aabb, GenerateParams, Packing, PackingTarget, PorosityMeasure, Psd,
+};
+
+type V3 = Vector3<f64>;
+
+fn big_box() -> Aabb {
+    Aabb {
+        min: [-10.0; 3],
+        max: [10.0; 3],
+    }
+}
+
+#[test]
+fn undamped_head_on_collision_conserves_energy() {
+    let r = 0.5;
+    let packing = Packing::new(
+        vec![
+            V3::new(-r - 0.0005, 0.0, 0.0),
+            V3::new(r + 0.0005, 0.0, 0.0),
+        ],
+        vec![r, r],
+    );
+    let mat = FrictMat::default();
+    let kn = mat.young * r; // 2·Er·Er/(Er + Er)
+    let m = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * mat.density;
+    let omega = (kn / (0.5 * m)).sqrt();
+    let dt = 1e-4 / omega;
+    let mut dem = Dem::new(
+        &packing,
+        &big_box(),
+        mat,
+        FrictMat::frictionless_wall(),
+        DemParams {
+            damping: 0.0,
+            fixed_dt: Some(dt),
+            ..DemParams::default()
+        },
+    )
+    .unwrap();
+    let v = 0.1;
+    dem.set_sphere_velocity(0, V3::new(v, 0.0, 0.0), V3::zeros());
+    dem.set_sphere_velocity(1, V3::new(-v, 0.0, 0.0), V3::zeros());
+    let kinetic = |dem: &Dem| {
+        dem.velocities()
+            .iter()
+            .zip(dem.masses())
+            .map(|(v, m)| 0.5 * m * v.norm_squared())
+            .sum::<f64>()
+    };
+    let e0 = kinetic(&dem);
+    let mut touched = false;
+    let mut max_overlap: f64 = 0.0;
+    for _ in 0..200_000 {
+        dem.step();
+        let (c, _) = dem.contact_counts();
+        if c > 0 {
+            touched = true;
+            max_overlap = max_overlap.max(dem.sphere_contacts().next().unwrap().1.penetration);
+        } else if touched {
+            break;
+        }
+    }
+    assert!(
+        touched && dem.contact_counts().0 == 0,
+        "the spheres collide and separate"
+    );
+    // the overlap at the turning point: ½ μ v_rel² = ½ kn δ²
+    let expected = (0.5 * m * (2.0 * v).powi(2) / kn).sqrt();
+    assert!((max_overlap - expected).abs() < 1e-3 * expected);
+    let e1 = kinetic(&dem);
+    assert!(
+        ((e1 - e0) / e0).abs() < 1e-6,
+        "kinetic energy {e0} before, {e1} after"
+    );
+    // they bounce back
+    assert!(dem.velocities()[0].x < 0.0 && dem.velocities()[1].x > 0.0);
+}
+
+#[test]
+fn sphere_dropped_on_a_wall_rests_at_the_expected_overlap() {
+    let r = 0.5;
+    let packing = Packing::new(vec![V3::new(0.0, 0.0, 0.8)], vec![r]);
+    let bbox = Aabb {
+        min: [-5.0, -5.0, 0.0],
+        max: [5.0, 5.0, 10.0],
+    };
+    let mat = FrictMat::default();
+    let mut dem = Dem::new(
+        &packing,
+        &bbox,
+        mat,
+        FrictMat::frictionless_wall(),
+        DemParams {
+            gravity: [0.0, 0.0, -9.81],
+            ..DemParams::default()
+        },
+    )
+    .unwrap();
+    dem.run_until_equilibrium(&Equilibrium {
+        unbalanced_tolerance: 1e-9,
+        stress_tolerance: None,
+        check_interval: 1000,
+        max_iterations: 1_000_000,
+    })
+    .unwrap();
+    let m = dem.masses()[0];
+    let kn = mat.young * r; // sphere–wall: both radii are the sphere's
+    let expected = m * 9.81 / kn;
+    let (_, c) = dem.wall_contacts().next().expect("resting on the floor");
+    assert!(
+        ((c.penetration - expected) / expected).abs() < 1e-6,
+        "overlap {} vs m g / kn = {expected}",
+        c.penetration
+    );
+    assert!((dem.positions()[0].z - (r - expected)).abs() < 1e-9);
+    // the floor carries the weight
+    assert!(((-dem.walls()[4].force.z - m * 9.81) / (m * 9.81)).abs() < 1e-6);
+}
+
+#[test]
+fn permanent_force_is_carried_at_equilibrium() {
+    // a sphere pressed on the floor by a permanent force instead of gravity
+    let r = 0.4;
+    let packing = Packing::new(vec![V3::new(1.0, 2.0, 0.5)], vec![r]);
+    let bbox = Aabb {
+        min: [-5.0, -5.0, 0.0],
+        max: [5.0, 5.0, 10.0],
+    };
+    let mat = FrictMat::default();
+    let mut dem = Dem::new(&packing, &bbox, mat, mat, DemParams::default()).unwrap();
+    let f = 1e4;
+    dem.set_permanent_force(0, V3::new(0.0, 0.0, -f));
+    dem.run_until_equilibrium(&Equilibrium {
+        unbalanced_tolerance: 1e-8,
+        stress_tolerance: None,
+        check_interval: 1000,
+        max_iterations: 1_000_000,
+    })
+    .unwrap();
+    let (_, c) = dem.wall_contacts().next().unwrap();
+    assert!(((c.penetration - f / (mat.young * r)) / (f / (mat.young * r))).abs() < 1e-6);
+    // a permanent force on a wall is part of the wall force (Yade's getForce after sync)
+    dem.set_permanent_force(dem.len() + 4, V3::new(0.0, 0.0, 7.0));
+    dem.step();
+    assert!((dem.walls()[4].force.z - (-f + 7.0)).abs() < 1e-6 * f);
+}
+
+fn small_packing(n: usize, seed: u64) -> (Packing, Aabb) {
+    let p = GenerateParams {
+        n,
+        seed,
+        target: PackingTarget::FixedFriction,
+        initial_friction_deg: Some(15.0),
+        ..GenerateParams::default()
+    };
+    let (packing, report) = generate_packing(&p).unwrap();
+    (packing, report.bbox)
+}
+
+#[test]
+fn same_seed_gives_the_same_packing_bit_for_bit() {
+    let (a, _) = small_packing(150, 3);
+    let (b, _) = small_packing(150, 3);
+    assert_eq!(a, b);
+    let (c, _) = small_packing(150, 4);
+    assert_ne!(a, c);
+}
+
+#[test]
+fn serial_and_parallel_forces_are_bit_identical() {
+    let (packing, bbox) = small_packing(300, 5);
+    let run = |parallel_min_spheres: usize| {
+        let mut dem = Dem::new(
+            &packing,
+            &bbox,
+            FrictMat::default(),
+            FrictMat::frictionless_wall(),
+            DemParams {
+                parallel_min_spheres,
+                ..DemParams::default()
+            },
+        )
+        .unwrap();
+        dem.set_oedometer(1, -3e5);
+        dem.run(500);
+        (
+            dem.to_packing(),
+            dem.wall_positions(),
+            dem.forces().to_vec(),
+        )
+    };
+    let serial = run(usize::MAX);
+    let parallel = run(0);
+    assert_eq!(serial.0, parallel.0);
+    assert_eq!(serial.1, parallel.1);
+    assert_eq!(serial.2, parallel.2);
+}
+
+#[test]
+fn oedometer_reaches_the_top_stress_with_fixed_lateral_walls() {
+    let (packing, bbox) = small_packing(300, 6);
+    let mut dem = Dem::new(
+        &packing,
+        &bbox,
+        FrictMat::default(),
+        FrictMat::frictionless_wall(),
+        DemParams::default(),
+    )
+    .unwrap();
+    dem.control.max_vel = 10.0;
+    dem.set_isotropic_stress(-1e5);
+    dem.run_until_equilibrium(&Equilibrium::default()).unwrap();
+    let lateral = [dem.wall_positions()[0], dem.wall_positions()[1]];
+    dem.reset_strain_reference();
+    dem.set_oedometer(1, -2e5);
+    dem.run_until_equilibrium(&Equilibrium::default()).unwrap();
+    assert!(((dem.wall_stress(3) + 2e5) / 2e5).abs() < 1e-3);
+    assert_eq!([dem.wall_positions()[0], dem.wall_positions()[1]], lateral);
+    assert_eq!(dem.walls()[2].mode, WallMode::Fixed);
+    let e = dem.strain();
+    assert!(e[1] < 0.0 && e[0] == 0.0 && e[2] == 0.0, "{e:?}");
+    assert!(dem.unbalanced_force() < 1e-3);
+}
+
+#[test]
+fn internal_compaction_reaches_the_goal_mean_stress() {
+    let psd = Psd::default();
+    let radii = psd.radii(200);
+    let solid: f64 = radii
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .sum();
+    let side = (solid / 0.3).cbrt();
+    let mut rng = twophase::packing::generate::Rng::new(11);
+    let centers = twophase::packing::generate::random_cloud(&radii, side, &mut rng, 1000).unwrap();
+    let bbox = Aabb {
+        min: [0.0; 3],
+        max: [side; 3],
+    };
+    let mut dem = Dem::new(
+        &Packing::new(centers, radii),
+        &bbox,
+        FrictMat::default(),
+        FrictMat::frictionless_wall(),
+        DemParams::default(),
+    )
+    .unwrap();
+    dem.start_compaction(CompactionParams {
+        goal: -5e4,
+        final_max_multiplier: 1.0001,
+        ..CompactionParams::default()
+    });
+    let rep = dem
+        .run_until_equilibrium(&Equilibrium {
+            unbalanced_tolerance: 0.01,
+            stress_tolerance: Some(0.01),
+            check_interval: 200,
+            max_iterations: 500_000,
+        })
+        .unwrap();
+    assert!(rep.stress_error < 0.01);
+    assert!(((dem.mean_stress() + 5e4) / 5e4).abs() < 0.01);
+    assert_eq!(dem.box_size(), [side; 3], "walls stay put");
+}
+
+#[test]
+fn generated_packing_has_the_psd_and_the_target_porosity() {
+    let target = 0.37;
+    let p = GenerateParams {
+        n: 600,
+        seed: 2,
+        target: PackingTarget::Porosity(target),
+        porosity_measure: PorosityMeasure::Interior { margin: 1.0 },
+        ..GenerateParams::default()
+    };
+    let (packing, report) = generate_packing(&p).unwrap();
+    assert_eq!(packing.len(), 600);
+    assert!(
+        (report.porosity - target).abs() <= 0.005,
+        "porosity {} for target {target}",
+        report.porosity
+    );
+    assert!(report.unbalanced_force < 1e-3);
+    assert!(((report.mean_stress + 1e5) / 1e5).abs() < 1e-3);
+    for c in psd_fractions(&Psd::default(), &packing.radii) {
+        assert!(
+            (c.achieved_fraction - c.target_fraction).abs() < 0.02,
+            "{c:?}"
+        );
+    }
+    // the radii are the nominal PSD's, the spheres inside the box
+    assert_eq!(packing.radii, Psd::default().radii(600));
+    let e = packing.extents();
+    for a in 0..3 {
+        assert!(e.min[a] > report.bbox.min[a] - 0.01 && e.max[a] < report.bbox.max[a] + 0.01);
+    }
+}
