@@ -107,9 +107,9 @@ fn compare_kinematic(dem: &mut Dem, wall: bool, file: &str, body: usize) {
         dem.set_sphere_velocity(body, v, w);
         dem.step();
         let state = if wall {
-            dem.wall_contacts().find(|(k, _)| k.1 == 4).map(|(_, c)| *c)
+            dem.wall_contacts().find(|(k, _)| k.1 == 4).map(|(_, c)| c)
         } else {
-            dem.sphere_contacts().next().map(|(_, c)| *c)
+            dem.sphere_contacts().next().map(|(_, c)| c)
         };
         let yade_contact = num(row, "contact") == 1.0;
         assert_eq!(

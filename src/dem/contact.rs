@@ -641,7 +641,7 @@ mod tests {
             let dir = V3::new(u(), u(), u()).normalize();
             let x1 = V3::new(u(), u(), u());
             let x2 = x1 + dir * ((r1 + r2) * (1.0 - 0.01 * u().abs()));
-            let k = |s: f64| Kinematics {
+            let mut k = |s: f64| Kinematics {
                 vel: V3::new(u() * s, u() * s, u() * s),
                 ang_vel: V3::new(u() * s, u() * s, u() * s),
             };

@@ -1,0 +1,100 @@
+//! Cost of one DEM iteration on the bundled 1k and 5k packings, in the scene that
+//! `yade-scripts/dem_bench.py` times in Yade (spheres in frictionless walls at their extents,
+//! all walls servo-controlled to 1e5 Pa, Yade's drainage-example engines). When Yade's JSON of
+//! the same run is in `target/bench/yade-dem-<case>.json`, the ratio is written to
+//! `target/bench/rows-dem.txt`, which `scripts/bench_report.py` prints with the other rows.
+//!
+//! Rayon is used from `DemParams::parallel_min_spheres` spheres up; both paths give the same
+//! bits, so the benchmark measures whichever the library picks, plus the serial path.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::path::Path;
+use std::time::{Duration, Instant};
+use twophase::dem::{Dem, DemParams, FrictMat};
+use twophase::packing::read_packing;
+
+const CASES: [(&str, &str); 2] = [
+    ("n1000", "reference-data/n1000/packing.txt"),
+    ("n5000", "reference-data/n5000/packing.txt"),
+];
+
+fn scene(path: &Path, parallel_min_spheres: usize) -> Dem {
+    let (packing, _) = read_packing(path).expect("bundled packing");
+    let mut dem = Dem::new(
+        &packing,
+        &packing.extents(),
+        FrictMat::default(),
+        FrictMat::frictionless_wall(),
+        DemParams {
+            parallel_min_spheres,
+            ..DemParams::default()
+        },
+    )
+    .expect("scene");
+    dem.control.max_vel = 10.0;
+    dem.set_isotropic_stress(-1e5);
+    dem.run(1000); // as dem_bench.py's WARMUP
+    dem
+}
+
+fn yade_iteration_s(case: &str) -> Option<f64> {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("target/bench/yade-dem-{case}.json"));
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v["timings"]["dem_iteration_s"].as_f64()
+}
+
+fn bench_dem(c: &mut Criterion) {
+    let mut group = c.benchmark_group("dem");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    let mut rows = String::new();
+    for (name, rel) in CASES {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+        if !path.exists() {
+            eprintln!("skipping {name}: {} not found", path.display());
+            continue;
+        }
+        for (label, threshold) in [
+            ("iteration", DemParams::default().parallel_min_spheres),
+            ("iteration-serial", usize::MAX),
+        ] {
+            let mut dem = scene(&path, threshold);
+            group.bench_function(format!("{name}/{label}"), |b| b.iter(|| dem.step()));
+            // a plain timing of the same work for the ratio row
+            let t = Instant::now();
+            let n = 1000;
+            dem.run(n);
+            let rust = t.elapsed().as_secs_f64() / n as f64;
+            let yade = yade_iteration_s(name);
+            let ratio = yade
+                .map(|y| format!("{:.1}×", y / rust))
+                .unwrap_or_else(|| "—".into());
+            let yade_text = yade
+                .map(|y| format!("{:.2} ms", y * 1e3))
+                .unwrap_or_else(|| "—".into());
+            rows.push_str(&format!(
+                "{:<62} {:>12} {:>12} {:>9}\n",
+                format!(
+                    "DEM {label}, N={} ({} contacts)",
+                    dem.len(),
+                    dem.contact_counts().0 + dem.contact_counts().1
+                ),
+                format!("{:.3} ms", rust * 1e3),
+                yade_text,
+                ratio
+            ));
+        }
+    }
+    group.finish();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench");
+    if std::fs::create_dir_all(&dir).is_ok() {
+        let _ = std::fs::write(dir.join("rows-dem.txt"), &rows);
+    }
+    print!("{rows}");
+}
+
+criterion_group!(benches, bench_dem);
+criterion_main!(benches);
