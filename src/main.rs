@@ -213,7 +213,20 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     if let Some(f) = a.friction {
         p.initial_friction_deg = Some(f);
     }
-    let (packing, report) = generate_packing(&p)?;
+    // a packing that misses its porosity target is still written (and the exit code is 1)
+    let (packing, report, missed) = match generate_packing(&p) {
+        Ok((packing, report)) => (packing, report, None),
+        Err(twophase::packing::GenerateError::PorosityUnreachable {
+            target,
+            achieved,
+            result,
+            ..
+        }) => {
+            let (packing, report) = *result;
+            (packing, report, Some((target, achieved)))
+        }
+        Err(e) => return Err(e.into()),
+    };
     let header = format!(
         "twophase {} pack: n={} seed={} porosity={:.6} mean_stress={:.6e}",
         env!("CARGO_PKG_VERSION"),
@@ -237,6 +250,7 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
         "date": twophase::output::utc_now(),
         "packing": a.out.display().to_string(),
         "porosity": report.porosity,
+        "target_reached": missed.is_none(),
         "mean_stress": report.mean_stress,
         "unbalanced_force": report.unbalanced_force,
         "iterations": report.iterations,
@@ -275,5 +289,12 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
         );
     }
     println!("wrote {} and {}", a.out.display(), report_path.display());
+    if let Some((target, achieved)) = missed {
+        eprintln!(
+            "twophase: warning: porosity {achieved:.4} misses the target {target} by more than {} (packing written anyway)",
+            p.porosity_tolerance
+        );
+        return Ok(ExitCode::from(1));
+    }
     Ok(ExitCode::SUCCESS)
 }

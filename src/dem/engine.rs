@@ -1003,9 +1003,12 @@ impl Dem {
         let dt = self.dt;
         let damping = self.params.damping;
         let gravity = V3::from(self.params.gravity);
-        let (force, torque, mass, inertia) = (&self.force, &self.torque, &self.mass, &self.inertia);
-        let (ref_pos, ref_radius, radius) = (&self.ref_pos, &self.ref_radius, &self.radius);
-        let fixed = &self.fixed;
+        // slices of one length, so the compiler drops the bounds checks
+        let n = self.pos.len();
+        let (force, torque) = (&self.force[..n], &self.torque[..n]);
+        let (mass, inertia) = (&self.mass[..n], &self.inertia[..n]);
+        let (ref_pos, ref_radius) = (&self.ref_pos[..n], &self.ref_radius[..n]);
+        let (radius, fixed) = (&self.radius[..n], &self.fixed[..n]);
         let damp = |a: &mut V3, v: &V3| {
             for k in 0..3 {
                 let s = a[k] * (v[k] + 0.5 * dt * a[k]);

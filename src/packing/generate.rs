@@ -54,11 +54,15 @@ pub enum GenerateError {
         "could not place {n} spheres in the cloud box even at solid fraction {solid_fraction:.3}"
     )]
     Cloud { n: usize, solid_fraction: f64 },
-    #[error("target porosity {target} not reached: {achieved:.4} with friction {friction_deg:.3}° (the lowest this procedure reaches for this N and box)")]
+    /// The procedure ran to the end (a stable packing at the confining stress) but its porosity
+    /// is outside the tolerance; the packing and its report are in `result`.
+    #[error("target porosity {target} not reached: {achieved:.4} with friction {friction_deg:.3}° (at N = {n} the bulk porosity fluctuates by a few 0.001 from seed to seed; the frictionless limit of this PSD is ≈ 0.342)")]
     PorosityUnreachable {
         target: f64,
         achieved: f64,
         friction_deg: f64,
+        n: usize,
+        result: Box<(Packing, GenerationReport)>,
     },
     #[error("target porosity {target} is looser than the compaction at the initial friction {friction_deg}° gives ({achieved:.4}); raise the initial friction")]
     PorosityTooLoose {
@@ -626,6 +630,8 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
                 target,
                 achieved: report.porosity,
                 friction_deg: friction_used,
+                n: p.n,
+                result: Box::new((packing, report)),
             });
         }
     }
