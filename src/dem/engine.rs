@@ -159,7 +159,7 @@ pub struct Dem {
 }
 
 fn axis_sign(k: usize) -> (usize, f64) {
-    (k / 2, if k % 2 == 0 { 1.0 } else { -1.0 })
+    (k / 2, if k.is_multiple_of(2) { 1.0 } else { -1.0 })
 }
 
 impl Dem {
@@ -176,19 +176,19 @@ impl Dem {
             return Err(DemError::InvalidScene("no sphere".into()));
         }
         for a in 0..3 {
-            if !(bbox.max[a] > bbox.min[a]) {
+            if !is_positive(bbox.max[a] - bbox.min[a]) {
                 return Err(DemError::InvalidScene(format!(
                     "box axis {a}: max {} must exceed min {}",
                     bbox.max[a], bbox.min[a]
                 )));
             }
         }
-        if !(sphere_material.density > 0.0) || !(sphere_material.young > 0.0) {
+        if !is_positive(sphere_material.density) || !is_positive(sphere_material.young) {
             return Err(DemError::InvalidScene(
                 "sphere material needs density > 0 and young > 0".into(),
             ));
         }
-        if !(wall_material.young > 0.0) {
+        if !is_positive(wall_material.young) {
             return Err(DemError::InvalidScene(
                 "wall material needs young > 0".into(),
             ));
@@ -862,7 +862,9 @@ impl Dem {
     // ---------------------------------------------------------------- 3. time step
 
     fn timestep_due(&self) -> bool {
-        !self.dt_computed_once || self.iter % self.params.timestep_interval == 0 || self.iter < 2
+        !self.dt_computed_once
+            || self.iter.is_multiple_of(self.params.timestep_interval)
+            || self.iter < 2
     }
 
     /// `GlobalStiffnessTimeStepper`: per body the diagonal translational stiffness
@@ -905,10 +907,10 @@ impl Dem {
                 f64::MAX
             };
             let mut r2 = f64::MAX;
-            for a in 0..3 {
-                if k_r[b][a] != 0.0 {
+            for &kr in k_r[b].iter() {
+                if kr != 0.0 {
                     computed = true;
-                    r2 = r2.min(self.inertia[b] / k_r[b][a]);
+                    r2 = r2.min(self.inertia[b] / kr);
                 }
             }
             let dt = 1.41044 * self.params.timestep_safety * t2.min(r2).sqrt();
@@ -927,7 +929,7 @@ impl Dem {
 
     fn apply_control(&mut self) {
         let size = self.box_size();
-        if self.iter % self.control.stiffness_interval == 0 || self.iter < 100 {
+        if self.iter.is_multiple_of(self.control.stiffness_interval) || self.iter < 100 {
             let mut k = [0.0; 6];
             for (key, c) in self.wall_keys.iter().zip(&self.wall_state) {
                 if c.active && c.penetration > 0.0 {
@@ -942,7 +944,7 @@ impl Dem {
             for w in &mut self.walls {
                 w.plane.velocity = 0.0;
             }
-            if self.iter % comp.params.interval == 0 {
+            if self.iter.is_multiple_of(comp.params.interval) {
                 let mean = self.mean_stress();
                 let goal = comp.params.goal;
                 if goal.abs() <= mean.abs() {
@@ -1104,6 +1106,11 @@ fn morton_order(centers: &[V3]) -> Vec<u32> {
         .collect();
     keys.sort_unstable();
     keys.into_iter().map(|(_, i)| i).collect()
+}
+
+/// `x > 0` (false for NaN).
+fn is_positive(x: f64) -> bool {
+    x > 0.0
 }
 
 /// Yade's `Mathr::Sign`: −1, 0 or 1.

@@ -91,7 +91,7 @@ impl Psd {
             ));
         }
         for k in 0..s.len() {
-            if !(s[k] > 0.0) || !s[k].is_finite() {
+            if s[k].is_nan() || s[k] <= 0.0 || !s[k].is_finite() {
                 return Err(GenerateError::InvalidPsd(format!(
                     "size {} must be > 0",
                     s[k]
@@ -500,7 +500,7 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
     if p.n < 4 {
         return Err(GenerateError::InvalidParams(format!("n = {} < 4", p.n)));
     }
-    if !(p.confining_stress > 0.0) {
+    if p.confining_stress.is_nan() || p.confining_stress <= 0.0 {
         return Err(GenerateError::InvalidParams(
             "the confining stress must be > 0".into(),
         ));
@@ -813,8 +813,8 @@ mod tests {
         let mut rng = Rng::new(7);
         let c = random_cloud(&r, side, &mut rng, 1000).expect("room at 25 %");
         for i in 0..c.len() {
-            for a in 0..3 {
-                assert!(c[i][a] >= r[i] && c[i][a] <= side - r[i]);
+            for x in c[i].iter() {
+                assert!(*x >= r[i] && *x <= side - r[i]);
             }
             for j in 0..i {
                 assert!((c[i] - c[j]).norm() > r[i] + r[j]);

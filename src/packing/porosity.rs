@@ -81,11 +81,11 @@ fn strip_area(a: f64, b: f64, lo: f64, hi: f64, rho: f64) -> f64 {
 /// Volume of the sphere (centre `c`, radius `r`) inside the box `b`.
 pub fn sphere_box_volume(c: [f64; 3], r: f64, b: &Aabb) -> f64 {
     let mut inside = true;
-    for a in 0..3 {
-        if c[a] + r <= b.min[a] || c[a] - r >= b.max[a] {
+    for ((&x, &lo), &hi) in c.iter().zip(&b.min).zip(&b.max) {
+        if x + r <= lo || x - r >= hi {
             return 0.0;
         }
-        if c[a] - r < b.min[a] || c[a] + r > b.max[a] {
+        if x - r < lo || x + r > hi {
             inside = false;
         }
     }
