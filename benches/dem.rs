@@ -89,11 +89,50 @@ fn bench_dem(c: &mut Criterion) {
         }
     }
     group.finish();
+    if std::env::var("DEM_BENCH_PACK").is_ok_and(|v| v == "1") {
+        rows.push_str(&pack_rows());
+    }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench");
     if std::fs::create_dir_all(&dir).is_ok() {
         let _ = std::fs::write(dir.join("rows-dem.txt"), &rows);
     }
     print!("{rows}");
+}
+
+/// One timed `generate_packing` per size (the seed's PSD and porosity 0.34), next to the wall
+/// clock Yade's example procedure needed for its packing of the same N (recorded in the case's
+/// `provenance.toml`: not the same run, and a different procedure, hence "recorded").
+fn pack_rows() -> String {
+    use twophase::packing::{generate_packing, GenerateParams};
+    let mut rows = String::new();
+    for (n, case) in [(5000usize, "n5000"), (40000, "bench40k")] {
+        let t = Instant::now();
+        let result = generate_packing(&GenerateParams {
+            n,
+            ..GenerateParams::default()
+        });
+        let rust = t.elapsed().as_secs_f64();
+        let porosity = match &result {
+            Ok((_, r)) => format!("{:.4}", r.porosity),
+            Err(e) => format!("failed: {e}"),
+        };
+        let prov = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("reference-data/{case}/provenance.toml"));
+        let yade = std::fs::read_to_string(prov)
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .and_then(|t| t.get("packing")?.get("wall_clock_s")?.as_float());
+        rows.push_str(&format!(
+            "{:<62} {:>12} {:>12} {:>9}\n",
+            format!("pack N={n} (porosity {porosity}; Yade recorded)"),
+            format!("{rust:.1} s"),
+            yade.map(|y| format!("{y:.1} s"))
+                .unwrap_or_else(|| "—".into()),
+            yade.map(|y| format!("{:.1}×", y / rust))
+                .unwrap_or_else(|| "—".into()),
+        ));
+    }
+    rows
 }
 
 criterion_group!(benches, bench_dem);
