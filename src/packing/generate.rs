@@ -305,6 +305,8 @@ pub struct GenerateParams {
     pub final_friction_deg: f64,
     /// Solid fraction of the initial random cloud.
     pub cloud_solid_fraction: f64,
+    /// Clouds tried at most when a porosity target is missed (see [`generate_packing`]).
+    pub cloud_attempts: usize,
     /// Friction factor per REFD stage.
     pub friction_decay: f64,
     /// Smallest friction tried (degrees) before declaring the target unreachable.
@@ -337,6 +339,7 @@ impl Default for GenerateParams {
             initial_friction_deg: None,
             final_friction_deg: 30.0,
             cloud_solid_fraction: 0.25,
+            cloud_attempts: 4,
             friction_decay: 0.8,
             min_friction_deg: 0.05,
             refd_iterations: 2000,
@@ -398,6 +401,10 @@ pub struct GenerationReport {
     /// The final walls (rescaled to the nominal radii).
     pub bbox: Aabb,
     pub cloud_side: f64,
+    /// Clouds drawn (1 unless a porosity target was missed on the first).
+    pub cloud_attempts: usize,
+    /// Seed of the cloud that was kept (the seed itself on the first attempt).
+    pub cloud_seed: u64,
     pub growth_factor: f64,
     pub contacts: usize,
     pub wall_contacts: usize,
@@ -494,8 +501,59 @@ pub fn random_cloud(radii: &[f64], side: f64, rng: &mut Rng, max_tries: usize) -
 
 /// Generate a packing: cloud, compaction, REFD friction decrease to the target porosity,
 /// stabilisation. Returns the packing at the nominal PSD radii and the report.
+///
+/// When a porosity target is missed (at small N the bulk porosity of the frictionless limit
+/// fluctuates by a few 0.001 from cloud to cloud), the whole procedure is repeated on new
+/// clouds, up to `cloud_attempts` in all, each drawn from the seed and the attempt number; the
+/// first packing within tolerance is returned, else the closest one inside the error.
 pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport), GenerateError> {
     let start = Instant::now();
+    let mut best: Option<(f64, GenerateError)> = None;
+    for attempt in 0..p.cloud_attempts.max(1) {
+        let cloud_seed = if attempt == 0 {
+            p.seed
+        } else {
+            Rng::new(p.seed ^ (attempt as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)).next_u64()
+        };
+        match generate_once(p, cloud_seed, start) {
+            Err(GenerateError::PorosityUnreachable {
+                target,
+                achieved,
+                friction_deg,
+                n,
+                mut result,
+            }) => {
+                result.1.cloud_attempts = attempt + 1;
+                let miss = (achieved - target).abs();
+                if best.as_ref().is_none_or(|(m, _)| miss < *m) {
+                    best = Some((
+                        miss,
+                        GenerateError::PorosityUnreachable {
+                            target,
+                            achieved,
+                            friction_deg,
+                            n,
+                            result,
+                        },
+                    ));
+                }
+            }
+            Ok((packing, mut report)) => {
+                report.cloud_attempts = attempt + 1;
+                report.seconds = start.elapsed().as_secs_f64();
+                return Ok((packing, report));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Err(best.expect("at least one attempt").1)
+}
+
+fn generate_once(
+    p: &GenerateParams,
+    cloud_seed: u64,
+    start: Instant,
+) -> Result<(Packing, GenerationReport), GenerateError> {
     p.psd.validate()?;
     if p.n < 4 {
         return Err(GenerateError::InvalidParams(format!("n = {} < 4", p.n)));
@@ -518,7 +576,7 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
         .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
         .sum();
     // the cloud: shrink the solid fraction until every sphere finds room
-    let mut rng = Rng::new(p.seed);
+    let mut rng = Rng::new(cloud_seed);
     let mut fraction = p.cloud_solid_fraction;
     let (side, centers) = loop {
         let side = (solid / fraction).cbrt();
@@ -618,6 +676,8 @@ pub fn generate_packing(p: &GenerateParams) -> Result<(Packing, GenerationReport
         psd: psd_fractions(&p.psd, &radii),
         bbox,
         cloud_side: side,
+        cloud_attempts: 1,
+        cloud_seed,
         growth_factor: growth,
         contacts,
         wall_contacts,
