@@ -17,11 +17,11 @@ CASES   := loose30 n1000 n5000
 build: deps
 	$(CARGO) build --release
 
-# CGAL (header-only, with GMP and MPFR) from Debian, when it is missing.
+# CGAL (header-only, with GMP and MPFR) and a TrueType font for the figures, from Debian, when missing.
 deps:
-	@if [ ! -f /usr/include/CGAL/Regular_triangulation_3.h ]; then \
-	  echo "installing CGAL (libcgal-dev libgmp-dev libmpfr-dev)"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libcgal-dev libgmp-dev libmpfr-dev; \
+	@if [ ! -f /usr/include/CGAL/Regular_triangulation_3.h ] || [ ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]; then \
+	  echo "installing CGAL (libcgal-dev libgmp-dev libmpfr-dev) and a font for the figures"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libcgal-dev libgmp-dev libmpfr-dev fonts-dejavu-core; \
 	fi
 
 # Yade 2023.02a from Debian, when it is missing (needed by match, reference, bench).

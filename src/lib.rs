@@ -11,6 +11,7 @@ pub mod network;
 pub mod output;
 pub mod packing;
 pub mod pipeline;
+pub mod plot;
 pub mod profile;
 pub mod triangulation;
 pub mod walls;
