@@ -6,6 +6,7 @@
 //! output; `compare` puts two results directories side by side.
 
 pub mod compare;
+pub mod drainage;
 pub mod geometry;
 pub mod network;
 pub mod output;

@@ -1,0 +1,143 @@
+//! Quasi-static primary drainage with wetting-phase trapping, in both fidelity profiles.
+//!
+//! Owns: the plain-data input ([`DrainageNetwork`]), the pc schedule ([`Schedule`]), the
+//! invasion itself and its results ([`DrainageResult`]: per-pore drained/trapped steps and the
+//! water-retention curve; [`EventResult`]: every Haines jump), their CSV tables, and the reader
+//! of generic (OpenPNM-style) networks. Must not: know about geometry, triangulations or forces.
+//!
+//! * `yade` profile — [`drain_stepped`] and [`drain_yade_protocol`]: Yade 2023.02a's stepped
+//!   semantics (strict `>`, closure within a step, trapping only at the end of a step), in
+//!   O((N + T) log T + K) rather than Yade's O(N) per step.
+//! * `exact` profile — [`invade_events`]: event-resolved invasion percolation, trapping at the
+//!   event that cuts a cluster off; read at any schedule with [`EventResult::at_schedule`] or
+//!   one row per event with [`EventResult::per_event`].
+//! * [`Rules`] switch the conventions: [`Rules::YADE`] or [`Rules::OPENPNM`] (`≥`, the front
+//!   passes through outlets, which stay wetting).
+//!
+//! [`drain`] dispatches on the profile and the schedule.
+
+mod events;
+mod front;
+pub mod generic;
+mod network;
+mod result;
+mod schedule;
+mod stepped;
+mod tables;
+mod trapping;
+
+pub use events::{invade_events, EventResult, InvasionEvent, Trapping};
+pub use network::{Criterion, DrainageNetwork, Rules};
+pub use result::{DrainageResult, WrcRow, NEVER};
+pub use schedule::{numpy_arange, Normalisation, Schedule, ScheduleSpec};
+pub use stepped::{drain_stepped, drain_yade_protocol, YADE_PROTOCOL_FACTOR};
+pub use tables::{
+    events_csv, pore_events_csv, pore_states_csv, wrc_csv, write_events, write_pore_states,
+    write_wrc, PoreKeys,
+};
+
+use crate::profile::Profile;
+use std::path::{Path, PathBuf};
+
+/// What can go wrong in drainage.
+#[derive(Debug, thiserror::Error)]
+pub enum DrainageError {
+    #[error("array `{array}` has length {len}, expected {expected}")]
+    LengthMismatch {
+        array: &'static str,
+        len: usize,
+        expected: usize,
+    },
+    #[error("network too large: pore and throat counts must fit in u32")]
+    TooLarge,
+    #[error("pore {pore}: volume {value} is not finite")]
+    BadVolume { pore: usize, value: f64 },
+    #[error("throat {throat}: pores {pores:?} invalid for {n_pores} pores (out of range or a self-loop)")]
+    BadThroat {
+        throat: usize,
+        pores: [u32; 2],
+        n_pores: usize,
+    },
+    #[error("schedule step {step}: pc {value} is not finite")]
+    BadPressure { step: usize, value: f64 },
+    #[error("schedule step {step}: pc {value} is below the previous step's {previous}; schedules must not decrease")]
+    DecreasingSchedule {
+        step: usize,
+        value: f64,
+        previous: f64,
+    },
+    #[error("arange({start}, {end}, {step}) is not a usable range")]
+    BadArange { start: f64, step: f64, end: f64 },
+    #[error("schedule `{spec}`: {why}")]
+    BadScheduleSpec { spec: String, why: String },
+    #[error("Yade's protocol stalls: the next entry pressure {pc} is ≤ 0, so 1.000000001·pc does not exceed it")]
+    ProtocolStalled { pc: f64 },
+    #[error("Yade's protocol schedule did not converge (a bug: please report)")]
+    ProtocolDidNotConverge,
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+impl DrainageError {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> DrainageError {
+        DrainageError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// A drainage with, for the exact profile, its events.
+#[derive(Clone, Debug)]
+pub struct Drainage {
+    pub result: DrainageResult,
+    pub events: Option<EventResult>,
+}
+
+/// Runs drainage of `net` in `profile` over the schedule `spec`.
+///
+/// | profile | `Events` | a list / `arange` |
+/// |---|---|---|
+/// | `yade` | Yade's protocol ([`drain_yade_protocol`]) | [`drain_stepped`] |
+/// | `exact` | one row per Haines jump ([`EventResult::per_event`]) | [`EventResult::at_schedule`] |
+pub fn drain(
+    net: &DrainageNetwork,
+    profile: Profile,
+    rules: Rules,
+    spec: &ScheduleSpec,
+    norm: Normalisation,
+) -> Result<Drainage, DrainageError> {
+    let schedule = match spec {
+        ScheduleSpec::Events => None,
+        ScheduleSpec::Pressures(p) => Some(Schedule::from_pressures(p.clone(), norm)?),
+        ScheduleSpec::Arange { start, step, end } => {
+            Some(Schedule::arange(*start, *step, *end, norm)?)
+        }
+    };
+    match profile {
+        Profile::Yade => {
+            let result = match &schedule {
+                None => drain_yade_protocol(net, rules, norm)?,
+                Some(s) => drain_stepped(net, rules, s)?,
+            };
+            Ok(Drainage {
+                result,
+                events: None,
+            })
+        }
+        Profile::Exact => {
+            let ev = invade_events(net, rules)?;
+            let result = match &schedule {
+                None => ev.per_event(net, norm)?,
+                Some(s) => ev.at_schedule(net, s)?,
+            };
+            Ok(Drainage {
+                result,
+                events: Some(ev),
+            })
+        }
+    }
+}
