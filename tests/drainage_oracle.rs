@@ -10,7 +10,11 @@
 //! Random networks: small multigraphs with tied, infinite and NaN entry pressures, reservoir
 //! pores touching one or both faces.
 
+// The oracles index cells the way Yade's loops do, on purpose.
+#![allow(clippy::needless_range_loop)]
+
 use proptest::prelude::*;
+use std::cmp::Ordering;
 use twophase::drainage::*;
 
 // ---------------------------------------------------------------- random networks
@@ -623,8 +627,11 @@ fn direct_stepped(net: &DrainageNetwork, rules: Rules, pcs: &[f64]) -> Outcome {
     out
 }
 
-/// (events as (pore, throat, key, pc), per-pore trapping: -2 none, -1 initially, e event)
-fn direct_events(net: &DrainageNetwork, rules: Rules) -> (Vec<(u32, u32, f64, f64)>, Vec<i64>) {
+/// (pore, throat, key, pc) of one jump.
+type Jump = (u32, u32, f64, f64);
+
+/// (the jumps, per-pore trapping: -2 none, -1 initially, e at event e)
+fn direct_events(net: &DrainageNetwork, rules: Rules) -> (Vec<Jump>, Vec<i64>) {
     let mut d = Direct::new(net, rules);
     let mut trap = vec![-2i64; net.n_pores()];
     if rules.trapping {
@@ -712,7 +719,7 @@ proptest! {
         for rules in [Rules::YADE, Rules::OPENPNM, Rules { trapping: false, ..Rules::YADE }] {
             let fast = invade_events(&net, rules).unwrap();
             let (events, trap) = direct_events(&net, rules);
-            let got: Vec<(u32, u32, f64, f64)> = fast
+            let got: Vec<Jump> = fast
                 .events
                 .iter()
                 .map(|e| (e.pore, e.throat, e.entry_pressure, e.pc))
@@ -748,8 +755,9 @@ proptest! {
         ];
         for r in &results {
             for w in r.wrc.windows(2) {
-                prop_assert!(!(w[1].sw > w[0].sw), "sw rose: {:?}", w);
-                prop_assert!(!(w[1].sw_with_walls > w[0].sw_with_walls), "sw_with_walls rose: {:?}", w);
+                let rose = |a: f64, b: f64| b.partial_cmp(&a) == Some(Ordering::Greater);
+                prop_assert!(!rose(w[0].sw, w[1].sw), "sw rose: {:?}", w);
+                prop_assert!(!rose(w[0].sw_with_walls, w[1].sw_with_walls), "sw_with_walls rose: {:?}", w);
                 prop_assert!(w[1].n_drained >= w[0].n_drained && w[1].n_trapped >= w[0].n_trapped);
             }
             for p in 0..net.n_pores() {
