@@ -1,18 +1,19 @@
-//! The invasion front: a binary min-heap of frontier throats keyed by their entry pressure.
+//! The invasion front: a min-heap of frontier throats keyed by their entry pressure.
 //!
-//! Data structure: `BinaryHeap<Reverse<(key, throat << 32 | target)>>` with the key as
-//! order-preserving `u64` bits, so ties are broken by throat id, then by target pore id (a throat
-//! is pushed at most once per direction). A pore that is entered pushes one entry per incident
-//! throat whose far pore is enterable and not yet entered; entries whose target was entered in
-//! the meantime are discarded when they reach the top (lazy deletion). Over a whole drainage
-//! every throat end is pushed at most once: O(T log T) time, O(T) memory.
+//! Data structure: a 4-ary min-heap ([`QuadHeap`]: half the depth of `std`'s binary heap, measurably faster on a pop-heavy invasion) of
+//! `u128 = key << 64 | throat << 32 | target`, with the key
+//! as order-preserving `u64` bits, so one integer comparison orders by key, then throat id, then
+//! target pore id (a throat is pushed at most once per direction). A pore that is entered pushes
+//! one entry per incident throat whose far pore is enterable and not yet entered, unless that
+//! pore already has a cheaper entry in the heap (`best`: only a pore's cheapest crossing can ever
+//! be taken); entries whose target was entered in the meantime are discarded when they reach
+//! the top (lazy deletion). Over a whole drainage every throat end is pushed at most once:
+//! O(T log T) time, O(N + T) memory.
 //!
 //! The front knows nothing of trapping: it is the forward, trap-free pass of invasion
 //! percolation; trapping is decided afterwards in reverse time (see `trapping`).
 
 use super::network::{ordered_bits, Class, Criterion, Graph};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// One frontier throat: crossing `throat` into `target` needs `key`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,7 +25,9 @@ pub(crate) struct Crossing {
 
 pub(crate) struct Front<'g> {
     g: &'g Graph,
-    heap: BinaryHeap<Reverse<(u64, u64)>>,
+    heap: QuadHeap,
+    /// Per pore: the smallest entry pushed towards it so far (`u128::MAX`: none).
+    best: Vec<u128>,
     /// Entered by the front: NW-reservoir pores from the start, then every popped target.
     pub entered: Vec<bool>,
 }
@@ -35,7 +38,8 @@ impl<'g> Front<'g> {
         let n = g.n_pores();
         let mut front = Front {
             g,
-            heap: BinaryHeap::with_capacity(n / 2 + 16),
+            heap: QuadHeap::with_capacity(n / 2 + 16),
+            best: vec![u128::MAX; n],
             entered: vec![false; n],
         };
         for p in 0..n {
@@ -56,10 +60,12 @@ impl<'g> Front<'g> {
             let q = q as usize;
             if !self.entered[q] && self.g.enterable(q) {
                 let key = self.g.key(t as usize, q);
-                self.heap.push(Reverse((
-                    ordered_bits(key),
-                    (u64::from(t) << 32) | q as u64,
-                )));
+                let entry =
+                    (u128::from(ordered_bits(key)) << 64) | (u128::from(t) << 32) | q as u128;
+                if entry < self.best[q] {
+                    self.best[q] = entry;
+                    self.heap.push(entry);
+                }
             }
         }
     }
@@ -73,16 +79,15 @@ impl<'g> Front<'g> {
 
     /// The cheapest live crossing, without removing it.
     pub fn peek(&mut self) -> Option<Crossing> {
-        while let Some(&Reverse((k, tq))) = self.heap.peek() {
-            let target = (tq & 0xffff_ffff) as u32;
+        while let Some(entry) = self.heap.peek() {
+            let target = entry as u32;
             if self.entered[target as usize] {
                 self.heap.pop();
                 continue;
             }
-            let key = super::network::from_ordered_bits(k);
             return Some(Crossing {
-                key,
-                throat: (tq >> 32) as u32,
+                key: super::network::from_ordered_bits((entry >> 64) as u64),
+                throat: (entry >> 32) as u32,
                 target,
             });
         }
@@ -113,5 +118,97 @@ impl<'g> Front<'g> {
         }
         self.pop();
         Some(c)
+    }
+}
+
+/// A 4-ary min-heap of `u128`: half the depth of a binary heap and the four children of a node
+/// share a cache line pair, which matters for a pop-heavy invasion.
+#[derive(Default)]
+pub(crate) struct QuadHeap {
+    v: Vec<u128>,
+}
+
+impl QuadHeap {
+    pub fn with_capacity(n: usize) -> Self {
+        QuadHeap {
+            v: Vec::with_capacity(n),
+        }
+    }
+
+    pub fn peek(&self) -> Option<u128> {
+        self.v.first().copied()
+    }
+
+    pub fn push(&mut self, x: u128) {
+        let mut i = self.v.len();
+        self.v.push(x);
+        while i > 0 {
+            let parent = (i - 1) / 4;
+            if self.v[parent] <= x {
+                break;
+            }
+            self.v[i] = self.v[parent];
+            i = parent;
+        }
+        self.v[i] = x;
+    }
+
+    pub fn pop(&mut self) -> Option<u128> {
+        let last = self.v.pop()?;
+        if self.v.is_empty() {
+            return Some(last);
+        }
+        let top = self.v[0];
+        let n = self.v.len();
+        let mut i = 0;
+        loop {
+            let c = 4 * i + 1;
+            if c >= n {
+                break;
+            }
+            let end = (c + 4).min(n);
+            let mut m = c;
+            for j in c + 1..end {
+                if self.v[j] < self.v[m] {
+                    m = j;
+                }
+            }
+            if self.v[m] >= last {
+                break;
+            }
+            self.v[i] = self.v[m];
+            i = m;
+        }
+        self.v[i] = last;
+        Some(top)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::QuadHeap;
+
+    #[test]
+    fn quad_heap_pops_in_order() {
+        let mut h = QuadHeap::default();
+        let mut x: u64 = 12345;
+        let mut all = Vec::new();
+        for i in 0..2000u64 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let v = u128::from(x >> 40) << 64 | u128::from(i);
+            all.push(v);
+            h.push(v);
+            if i % 3 == 0 {
+                all.sort_unstable();
+                assert_eq!(h.pop(), Some(all.remove(0)));
+            }
+        }
+        all.sort_unstable();
+        for v in all {
+            assert_eq!(h.pop(), Some(v));
+        }
+        assert_eq!(h.pop(), None);
     }
 }
