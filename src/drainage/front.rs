@@ -1,19 +1,18 @@
 //! The invasion front: a min-heap of frontier throats keyed by their entry pressure.
 //!
-//! Data structure: a 4-ary min-heap ([`QuadHeap`]: half the depth of `std`'s binary heap, measurably faster on a pop-heavy invasion) of
-//! `u128 = key << 64 | throat << 32 | target`, with the key
-//! as order-preserving `u64` bits, so one integer comparison orders by key, then throat id, then
-//! target pore id (a throat is pushed at most once per direction). A pore that is entered pushes
-//! one entry per incident throat whose far pore is enterable and not yet entered, unless that
-//! pore already has a cheaper entry in the heap (`best`: only a pore's cheapest crossing can ever
-//! be taken); entries whose target was entered in the meantime are discarded when they reach
-//! the top (lazy deletion). Over a whole drainage every throat end is pushed at most once:
-//! O(T log T) time, O(N + T) memory.
+//! Data structure: a 4-ary min-heap ([`QuadHeap`]; half the depth of `std`'s binary heap,
+//! measurably faster on this pop-heavy load) of `u128 = key << 64 | throat << 32 | target`,
+//! with the key as order-preserving `u64` bits, so one integer comparison orders by key, then
+//! throat id, then target pore id. A pore that is entered pushes one entry per incident throat
+//! with a finite key into a pore not yet entered, unless that pore already has a cheaper entry
+//! in the heap (`best`: only a pore's cheapest crossing can ever be taken); entries whose target
+//! was entered or got a cheaper entry in the meantime are discarded when they reach the top
+//! (lazy deletion). Every throat end is pushed at most once: O(T log T) time, O(N + T) memory.
 //!
 //! The front knows nothing of trapping: it is the forward, trap-free pass of invasion
 //! percolation; trapping is decided afterwards in reverse time (see `trapping`).
 
-use super::network::{ordered_bits, Class, Criterion, Graph};
+use super::network::{Class, Criterion, Graph, INF_BITS};
 
 /// One frontier throat: crossing `throat` into `target` needs `key`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,10 +25,10 @@ pub(crate) struct Crossing {
 pub(crate) struct Front<'g> {
     g: &'g Graph,
     heap: QuadHeap,
-    /// Per pore: the smallest entry pushed towards it so far (`u128::MAX`: none).
+    /// Per pore: 0 once entered (NW-reservoir pores from the start, then every popped target);
+    /// otherwise the smallest entry pushed towards it so far (`u128::MAX`: none). An entry in
+    /// the heap is live iff it equals its target's `best`.
     best: Vec<u128>,
-    /// Entered by the front: NW-reservoir pores from the start, then every popped target.
-    pub entered: Vec<bool>,
 }
 
 impl<'g> Front<'g> {
@@ -40,11 +39,10 @@ impl<'g> Front<'g> {
             g,
             heap: QuadHeap::with_capacity(n / 2 + 16),
             best: vec![u128::MAX; n],
-            entered: vec![false; n],
         };
         for p in 0..n {
             if g.class[p] == Class::NwReservoir {
-                front.entered[p] = true;
+                front.best[p] = 0;
             }
         }
         for p in 0..n {
@@ -56,24 +54,23 @@ impl<'g> Front<'g> {
     }
 
     fn push_from(&mut self, p: usize) {
-        for &[t, q] in self.g.neighbours(p) {
-            let q = q as usize;
-            if !self.entered[q] && self.g.enterable(q) {
-                let key = self.g.key(t as usize, q);
-                let entry =
-                    (u128::from(ordered_bits(key)) << 64) | (u128::from(t) << 32) | q as u128;
-                if entry < self.best[q] {
-                    self.best[q] = entry;
-                    self.heap.push(entry);
-                }
+        for a in self.g.neighbours(p) {
+            if a.key == INF_BITS {
+                continue; // never crossed: an infinite key, or a pore that cannot be entered
+            }
+            let q = a.pore as usize;
+            let entry = (u128::from(a.key) << 64) | (u128::from(a.throat) << 32) | q as u128;
+            if entry < self.best[q] {
+                self.best[q] = entry;
+                self.heap.push(entry);
             }
         }
     }
 
     /// Marks `q` entered and pushes its frontier throats.
     pub fn enter(&mut self, q: usize) {
-        debug_assert!(!self.entered[q]);
-        self.entered[q] = true;
+        debug_assert!(self.best[q] != 0);
+        self.best[q] = 0;
         self.push_from(q);
     }
 
@@ -81,8 +78,8 @@ impl<'g> Front<'g> {
     pub fn peek(&mut self) -> Option<Crossing> {
         while let Some(entry) = self.heap.peek() {
             let target = entry as u32;
-            if self.entered[target as usize] {
-                self.heap.pop();
+            if self.best[target as usize] != entry {
+                self.heap.pop(); // its target was entered, or has a cheaper entry
                 continue;
             }
             return Some(Crossing {
@@ -110,12 +107,9 @@ impl<'g> Front<'g> {
         }
     }
 
-    /// Pops the cheapest live crossing unless its key is `+inf` (a throat that never invades).
+    /// Pops the cheapest live crossing (keys of `+inf` are never pushed).
     pub fn pop_next_event(&mut self) -> Option<Crossing> {
         let c = self.peek()?;
-        if c.key == f64::INFINITY {
-            return None;
-        }
         self.pop();
         Some(c)
     }

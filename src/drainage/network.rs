@@ -199,41 +199,36 @@ pub(crate) fn from_ordered_bits(u: u64) -> f64 {
 
 /// Compressed sparse adjacency (CSR) of the network with cleaned keys.
 ///
-/// Data structure: `offsets[p]..offsets[p+1]` indexes `adj`, whose entries are
-/// `[throat, neighbour]`; built by a counting pass in O(N + T), 8 bytes per throat end.
+/// Data structure: `offsets[p]..offsets[p+1]` indexes `adj`, one 16-byte [`Adjacent`] per
+/// throat end holding the throat, the neighbour and the key of crossing into it, so the four
+/// throats of a tetrahedral pore fill one cache line. Built by a counting pass in O(N + T).
 pub(crate) struct Graph {
     pub offsets: Vec<u32>,
-    pub adj: Vec<[u32; 2]>,
-    /// Throat criterion, NaN → +inf.
-    pub throat_key: Vec<f64>,
-    /// Body criterion, NaN → +inf.
-    pub body_key: Vec<f64>,
+    pub adj: Vec<Adjacent>,
     pub class: Vec<Class>,
     /// Adjacent to a `touches_w` pore (the W flood enters it directly), or is one.
     pub near_w: Vec<bool>,
     pub rules: Rules,
 }
 
+/// One throat end seen from a pore.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Adjacent {
+    /// [`ordered_bits`] of max(throat, body) entry pressure of crossing into `pore`; `+inf` when
+    /// `pore` cannot be entered.
+    pub key: u64,
+    pub throat: u32,
+    /// The pore on the other side.
+    pub pore: u32,
+}
+
+/// [`ordered_bits`] of `+inf`.
+pub(crate) const INF_BITS: u64 = 0xfff0_0000_0000_0000;
+
 impl Graph {
     pub fn new(net: &DrainageNetwork, rules: Rules) -> Result<Graph, DrainageError> {
         net.validate()?;
         let n = net.n_pores();
-        let mut offsets = vec![0u32; n + 1];
-        for &[a, b] in &net.throat_pores {
-            offsets[a as usize + 1] += 1;
-            offsets[b as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut adj = vec![[0u32; 2]; 2 * net.n_throats()];
-        for (t, &[a, b]) in net.throat_pores.iter().enumerate() {
-            adj[fill[a as usize] as usize] = [t as u32, b];
-            fill[a as usize] += 1;
-            adj[fill[b as usize] as usize] = [t as u32, a];
-            fill[b as usize] += 1;
-        }
         let class: Vec<Class> = (0..n)
             .map(|p| {
                 if net.touches_nw[p] {
@@ -245,6 +240,46 @@ impl Graph {
                 }
             })
             .collect();
+        let enterable = |q: usize| match class[q] {
+            Class::Interior => true,
+            Class::WReservoir => rules.w_reservoir_passable,
+            Class::NwReservoir => false,
+        };
+        // key bits of entering each pore's body, +inf when it cannot be entered
+        let body: Vec<u64> = (0..n)
+            .map(|q| {
+                if enterable(q) {
+                    ordered_bits(clean_key(net.pore_entry_pressure[q]))
+                } else {
+                    INF_BITS
+                }
+            })
+            .collect();
+        let mut offsets = vec![0u32; n + 1];
+        for &[a, b] in &net.throat_pores {
+            offsets[a as usize + 1] += 1;
+            offsets[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut adj = vec![Adjacent::default(); 2 * net.n_throats()];
+        for (t, &[a, b]) in net.throat_pores.iter().enumerate() {
+            let throat = ordered_bits(clean_key(net.throat_entry_pressure[t]));
+            adj[fill[a as usize] as usize] = Adjacent {
+                key: throat.max(body[b as usize]),
+                throat: t as u32,
+                pore: b,
+            };
+            fill[a as usize] += 1;
+            adj[fill[b as usize] as usize] = Adjacent {
+                key: throat.max(body[a as usize]),
+                throat: t as u32,
+                pore: a,
+            };
+            fill[b as usize] += 1;
+        }
         let mut near_w = net.touches_w.clone();
         for &[a, b] in &net.throat_pores {
             if net.touches_w[a as usize] {
@@ -257,16 +292,6 @@ impl Graph {
         Ok(Graph {
             offsets,
             adj,
-            throat_key: net
-                .throat_entry_pressure
-                .iter()
-                .map(|&x| clean_key(x))
-                .collect(),
-            body_key: net
-                .pore_entry_pressure
-                .iter()
-                .map(|&x| clean_key(x))
-                .collect(),
             class,
             near_w,
             rules,
@@ -277,23 +302,9 @@ impl Graph {
         self.class.len()
     }
 
-    /// The `[throat, neighbour]` entries of pore `p`.
-    pub fn neighbours(&self, p: usize) -> &[[u32; 2]] {
+    /// The throat ends of pore `p`.
+    pub fn neighbours(&self, p: usize) -> &[Adjacent] {
         &self.adj[self.offsets[p] as usize..self.offsets[p + 1] as usize]
-    }
-
-    /// Can the invasion front enter pore `q`?
-    pub fn enterable(&self, q: usize) -> bool {
-        match self.class[q] {
-            Class::Interior => true,
-            Class::WReservoir => self.rules.w_reservoir_passable,
-            Class::NwReservoir => false,
-        }
-    }
-
-    /// The key of crossing throat `t` into pore `q`: max(throat, body) entry pressure.
-    pub fn key(&self, t: usize, q: usize) -> f64 {
-        self.throat_key[t].max(self.body_key[q])
     }
 }
 
@@ -372,8 +383,8 @@ mod tests {
     }
 
     #[test]
-    fn graph_classes_and_near_w() {
-        // 0: W face, 1: interior, 2: both faces, 3: NW face, 4: interior
+    fn graph_classes_keys_and_near_w() {
+        // 0: W face (NaN body), 1: interior, 2: both faces, 3: NW face, 4: interior
         let net = DrainageNetwork {
             pore_volume: vec![1.0; 5],
             pore_entry_pressure: vec![f64::NAN, 0.0, 0.0, 0.0, 0.0],
@@ -397,9 +408,22 @@ mod tests {
         );
         assert_eq!(g.near_w, vec![true, true, true, false, true]);
         assert_eq!(g.neighbours(4).len(), 3);
-        assert_eq!(g.throat_key[1], f64::INFINITY);
-        assert_eq!(g.key(0, 0), f64::INFINITY);
-        assert!(!g.enterable(0));
-        assert!(Graph::new(&net, Rules::OPENPNM).unwrap().enterable(0));
+        let key = |g: &Graph, p: usize, q: u32| {
+            let a = g.neighbours(p).iter().find(|a| a.pore == q).unwrap();
+            from_ordered_bits(a.key)
+        };
+        assert_eq!(key(&g, 1, 4), f64::INFINITY, "NaN throat");
+        assert_eq!(key(&g, 4, 1), f64::INFINITY, "NaN throat");
+        assert_eq!(key(&g, 3, 4), 3.0);
+        assert_eq!(
+            key(&g, 1, 0),
+            f64::INFINITY,
+            "a W reservoir pore cannot be entered"
+        );
+        assert_eq!(key(&g, 4, 2), f64::INFINITY, "nor an NW one");
+        let g = Graph::new(&net, Rules::OPENPNM).unwrap();
+        assert_eq!(key(&g, 1, 0), f64::INFINITY, "NaN body");
+        assert_eq!(key(&g, 4, 1), f64::INFINITY);
+        assert_eq!(ordered_bits(f64::INFINITY), INF_BITS);
     }
 }

@@ -65,8 +65,8 @@ pub(crate) fn trapped_levels(g: &Graph, removal: &[u32], n_levels: u32) -> Vec<i
             if g.near_w[p] {
                 connected_level[p] = l;
             }
-            for &[_, q] in g.neighbours(p) {
-                let q = q as usize;
+            for a in g.neighbours(p) {
+                let q = a.pore as usize;
                 if uf.active[q] {
                     uf.union(p, q, |m| connected_level[m] = l);
                 }
