@@ -75,13 +75,15 @@ pub fn drain_yade_protocol(
     let g = Graph::new(net, rules)?;
     let n = g.n_pores();
     let mut trap_pc = vec![f64::INFINITY; n];
-    let mut previous: Option<Vec<f64>> = None;
+    // the previous pass: its schedule and its forward pass
+    let mut previous: Option<(Vec<f64>, Vec<u32>)> = None;
     for _pass in 0..n + 3 {
         let pcs = protocol_pass(&g, &trap_pc)?;
-        if previous.as_ref() == Some(&pcs) {
-            let schedule = Schedule::from_pressures(pcs, norm)?;
-            let forward = forward_steps(&g, &schedule.pc);
-            return Ok(finish(net, &g, schedule, &forward));
+        if let Some((prev, forward)) = &previous {
+            if *prev == pcs {
+                let schedule = Schedule::from_pressures(pcs, norm)?;
+                return Ok(finish(net, &g, schedule, forward));
+            }
         }
         let forward = forward_steps(&g, &pcs);
         let trapped = if rules.trapping {
@@ -96,7 +98,7 @@ pub fn drain_yade_protocol(
                 f64::INFINITY
             };
         }
-        previous = Some(pcs);
+        previous = Some((pcs, forward));
     }
     Err(DrainageError::ProtocolDidNotConverge)
 }
