@@ -20,13 +20,16 @@
 //! # Why this equals Yade's per-step algorithm
 //! * *Trapped pores never drain in Yade.* A W cluster trapped at the end of step k is surrounded
 //!   by NW pores and non-W-source reservoir pores only (any other wetting neighbour would be in
-//!   the cluster; a W-source neighbour would connect it). Step k's closure stopped, so no
-//!   crossing from those NW neighbours into the cluster has a key below `trapCapP = pc_k`;
-//!   Yade's test for a trapped pore uses `trapCapP`, not the current pc, so the test fails again
-//!   at every later step, and no new NW neighbour can appear except by one of the cluster's own
-//!   pores draining first. (Source: `invasionSingleCell`, the branch `sat(nb) > sat(cell)`
-//!   compares `p(cell) − p(nb)`, and `updatePressure` sets `p = Pn − trapCapP` on trapped W
-//!   cells; with Yade's example gauge `Pn = 0` the difference is `trapCapP` exactly.)
+//!   the cluster; a W-source neighbour would connect it; Yade's W flood ignores throat radii,
+//!   `WResRecursion`, TwoPhaseFlowEngine.cpp:3691–3710). Step k's closure stopped, so
+//!   `trapCapP = pc_k` crosses no throat from those NW neighbours into the cluster; Yade's test
+//!   for a trapped pore uses `trapCapP`, not the current pc, so it fails again at every later
+//!   step, and no new NW neighbour can appear except by one of the cluster's own pores draining
+//!   first. (Source: `invasionSingleCell`, :3546, compares `p(cell) − p(nb)`; `updatePressure`
+//!   sets `p = Pn − trapCapP` on trapped W cells; with the example's gauge `Pn = 0` the
+//!   difference is `trapCapP` exactly. With the gauge `Pw = 0, Pn = pc` it is
+//!   `pc − (pc − trapCapP)`, which can exceed `trapCapP` by one rounding: a trapped pore whose
+//!   key lies within that rounding of its `trapCapP` would then drain in Yade. Not reproduced.)
 //! * *Trap-free invasion into a trapped cluster changes nothing else*: pores drained there only
 //!   push crossings into the same cluster, so the drain steps of all untrapped pores are those
 //!   of Yade, and the W set used for trapping differs only inside already-trapped clusters.
@@ -66,7 +69,11 @@ pub fn drain_stepped(
 /// knows once the schedule is known. So the schedule is found as a fixed point: pass i chooses
 /// each m_k skipping pores that pass i−1 found trapped at a pc ≤ pc_{k−1}; the first step at
 /// which pass i can differ from Yade's protocol is strictly later than in pass i−1, and a pass
-/// that reproduces the previous schedule is exactly Yade's. In practice 2–3 passes.
+/// that reproduces the previous schedule is exactly Yade's. In practice 3 passes (measured on
+/// 27k–238k-pore networks).
+///
+/// One deviation, on input that does not occur: a NaN body entry pressure counts as `+inf`
+/// here, while Yade's `std::max(γ/r_t, NaN)` in `getMinDrainagePc` would return γ/r_t.
 pub fn drain_yade_protocol(
     net: &DrainageNetwork,
     rules: Rules,
