@@ -893,3 +893,78 @@ fn the_no_burst_property_is_not_vacuous() {
         "only {checked} of 300 layered networks exercise the property"
     );
 }
+
+/// A 3-D brick-wall lattice (4 throats per pore, as a tetrahedral mesh), W face y = 0, NW face
+/// y = max, random entry pressures; side pores excluded from `sw` as Yade's wall cells.
+fn brick(n: usize, seed: u64) -> DrainageNetwork {
+    let mut r = Rng(seed);
+    let id = |i: usize, j: usize, k: usize| (i + n * (j + n * k)) as u32;
+    let mut net = DrainageNetwork::default();
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                net.pore_volume.push(0.5 + r.unit());
+                net.pore_entry_pressure.push(2.0 + 6.0 * r.unit());
+                net.touches_w.push(j == 0);
+                net.touches_nw.push(j == n - 1);
+                let side = i == 0 || i == n - 1 || k == 0 || k == n - 1;
+                let res = j == 0 || j == n - 1;
+                net.in_saturation.push(!res && !side);
+                net.in_saturation_with_walls.push(!res);
+                if i + 1 < n {
+                    net.throat_pores.push([id(i, j, k), id(i + 1, j, k)]);
+                }
+                if (i + j + k) % 2 == 0 {
+                    if j + 1 < n {
+                        net.throat_pores.push([id(i, j, k), id(i, j + 1, k)]);
+                    }
+                    if k + 1 < n {
+                        net.throat_pores.push([id(i, j, k), id(i, j, k + 1)]);
+                    }
+                }
+            }
+        }
+    }
+    for _ in 0..net.throat_pores.len() {
+        net.throat_entry_pressure.push(1.0 + 9.0 * r.unit());
+    }
+    net
+}
+
+#[test]
+fn stepped_and_protocol_equal_yade_literal_on_a_lattice() {
+    let net = brick(14, 3);
+    let s = Schedule::arange(1e-5, 0.1, 15.0, Normalisation::default()).unwrap();
+    let fast = drain_stepped(&net, Rules::YADE, &s).unwrap();
+    let slow = yade_literal(&net, true, &s.pc);
+    assert_same(&fast, &slow, "lattice, 150 steps");
+    let last = fast.wrc.last().unwrap();
+    assert!(last.n_trapped > 100 && last.n_drained > 500, "{last:?}");
+    let fast = drain_yade_protocol(&net, Rules::YADE, Normalisation::default()).unwrap();
+    let slow = yade_literal_protocol(&net);
+    assert!(fast.schedule.len() > 300);
+    assert_same(&fast, &slow, "lattice, protocol");
+}
+
+#[test]
+fn events_equal_direct_definition_on_a_lattice() {
+    let net = brick(9, 4);
+    for rules in [Rules::YADE, Rules::OPENPNM] {
+        let fast = invade_events(&net, rules).unwrap();
+        let (events, trap) = direct_events(&net, rules);
+        assert_eq!(fast.events.len(), events.len());
+        for (a, b) in fast.events.iter().zip(&events) {
+            assert_eq!((a.pore, a.throat, a.entry_pressure, a.pc), *b);
+        }
+        let n_trapped = trap.iter().filter(|&&t| t >= -1).count();
+        assert!(n_trapped > 20, "{n_trapped}");
+        for (p, t) in fast.trapped.iter().enumerate() {
+            let t = match t {
+                None => -2,
+                Some(Trapping::Initially) => -1,
+                Some(Trapping::AtEvent(e)) => *e as i64,
+            };
+            assert_eq!(t, trap[p], "pore {p}");
+        }
+    }
+}
