@@ -6,6 +6,7 @@
 //! output; `compare` puts two results directories side by side.
 
 pub mod compare;
+pub mod drainage;
 pub mod geometry;
 pub mod network;
 pub mod output;
@@ -13,5 +14,6 @@ pub mod packing;
 pub mod pipeline;
 pub mod plot;
 pub mod profile;
+pub mod scene;
 pub mod triangulation;
 pub mod walls;

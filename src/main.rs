@@ -1,12 +1,18 @@
 //! The twophase command line: parse, call the library, print. Each subcommand is one variant of
 //! [`Commands`] and one function; errors end the process with exit code 2.
 
-use anyhow::Context;
-use clap::{Args, Parser, Subcommand};
+use anyhow::{bail, Context};
+use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
+use twophase::drainage::{self, generic, Normalisation, PoreKeys, Rules, ScheduleSpec};
 use twophase::network::ReservoirFaces;
 use twophase::profile::{NetworkOptions, Profile};
+use twophase::scene::{
+    LengthSpec, NamedLength, NormalisationSection, OutputSection, ProfileChoice, Scene,
+    ScheduleSection,
+};
 
 #[derive(Parser)]
 #[command(name = "twophase", version, about)]
@@ -17,13 +23,27 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Commands {
+    /// Run a scene file (TOML): network, drainage, results directory and figures.
+    Run(RunArgs),
     /// Build the pore network of a packing: pores.csv, throats.csv, run.json.
     Network(NetworkArgs),
+    /// Quasi-static primary drainage of a packing (the short form of a scene) or of a generic
+    /// pore network (pores.csv + throats.csv, OpenPNM-style arrays).
+    Drain(DrainArgs),
     /// Compare two results directories and report their agreement.
     ///
     /// Exit code 0: every gated tolerance holds (or nothing is gated); 1: a tolerance fails;
     /// 2: unusable input.
     Compare(CompareArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The scene file.
+    scene: PathBuf,
+    /// Results directory (default: the scene's output.dir, else results/<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -37,6 +57,58 @@ struct NetworkArgs {
     /// Fidelity profile.
     #[arg(long, value_enum, default_value = "yade")]
     profile: Profile,
+}
+
+/// How a generic network is invaded.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Convention {
+    /// pc > entry (strict, as Yade); inlets NW from the start; outlets are the W reservoir,
+    /// never invaded, never trapped; trapped volume counts as wetting.
+    Twophase,
+    /// OpenPNM 3.6 InvasionPercolation + apply_trapping: pc ≥ entry; inlets filled at pc = 0;
+    /// outlets invaded by the front like any pore but permanently wetting and never trapped;
+    /// trapped volume counts as wetting.
+    Openpnm,
+}
+
+#[derive(Args)]
+#[command(group(ArgGroup::new("input").required(true).args(["packing", "network"])))]
+struct DrainArgs {
+    /// A packing file: builds its network first (as `twophase run` with a default scene).
+    #[arg(long)]
+    packing: Option<PathBuf>,
+    /// A directory with pores.csv (id,volume,is_inlet,is_outlet) and throats.csv
+    /// (id,pore1,pore2,entry_pressure).
+    #[arg(long)]
+    network: Option<PathBuf>,
+    /// Results directory: wrc.csv, pore_states.csv, run.json (+ events.csv, pore_events.csv
+    /// for exact; + wrc.png/svg for packings).
+    #[arg(long)]
+    out: PathBuf,
+    /// yade: stepped, trapping at step ends; exact: event-resolved invasion percolation; both
+    /// (packings only). Default: yade for packings, exact for generic networks.
+    #[arg(long, value_enum)]
+    profile: Option<ProfileChoice>,
+    /// `events`, `list:P1,P2,...` (pressures) or `arange:START,STEP,END` (normalised, numpy
+    /// semantics; pc = pc_norm·γ/L).
+    #[arg(long, default_value = "events")]
+    schedule: ScheduleSpec,
+    /// How a generic network is invaded (generic networks only).
+    #[arg(long, value_enum, default_value_t = Convention::Twophase)]
+    convention: Convention,
+    /// γ in pc = pc_norm·γ/L (default 0.0728 for packings, 1 for generic networks).
+    #[arg(long)]
+    surface_tension: Option<f64>,
+    /// L in pc = pc_norm·γ/L: a number, `number-mean-diameter` or `yade-example` (packings;
+    /// default number-mean-diameter; generic networks: a number, default 1).
+    #[arg(long)]
+    length: Option<String>,
+    /// No wetting-phase trapping.
+    #[arg(long)]
+    no_trapping: bool,
+    /// Packings: no body criterion (γ/R_body) in the invasion rule.
+    #[arg(long)]
+    no_body_criterion: bool,
 }
 
 #[derive(Args)]
@@ -56,7 +128,13 @@ struct CompareArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Commands::Run(args) => run(args),
         Commands::Network(args) => network(args),
+        Commands::Drain(args) => match (&args.packing, &args.network) {
+            (Some(p), _) => drain_packing(args, p.clone()),
+            (None, Some(n)) => drain_generic(args, n.clone()),
+            (None, None) => unreachable!("clap requires one input"),
+        },
         Commands::Compare(args) => compare(args),
     };
     match result {
@@ -66,6 +144,57 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
+    let scene = Scene::from_file(&args.scene)?;
+    let out = args
+        .out
+        .clone()
+        .or_else(|| scene.output.dir.clone())
+        .unwrap_or_else(|| {
+            let stem = args.scene.file_stem().unwrap_or_default();
+            PathBuf::from("results").join(stem)
+        });
+    print_scene_run(&twophase::pipeline::run_scene(
+        &scene,
+        Some(&args.scene),
+        &out,
+    )?);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_scene_run(run: &twophase::pipeline::SceneRun) {
+    for w in &run.warnings {
+        eprintln!("warning: {w}");
+    }
+    for r in &run.runs {
+        let net = &r.network;
+        let t = &net.timings;
+        let last = r.drainage.result.wrc.last();
+        println!(
+            "{} profile: {} pores, {} throats; network {:.3} s (triangulation {:.3} s), drainage {:.3} s: {} steps, final sw {:.4}, {} drained, {} trapped -> {}",
+            r.profile.name(),
+            net.n_pores(),
+            net.n_throats(),
+            t.triangulation_s + t.volumes_s + t.body_radius_s + t.throats_s,
+            t.triangulation_s,
+            r.drainage_s,
+            r.drainage.result.wrc.len(),
+            last.map_or(1.0, |w| w.sw),
+            last.map_or(0, |w| w.n_drained),
+            last.map_or(0, |w| w.n_trapped),
+            r.dir.display()
+        );
+    }
+    for f in &run.figures {
+        println!("figure: {}", f.display());
+    }
+    println!(
+        "total {:.3} s, results in {}",
+        run.total_s,
+        run.out.display()
+    );
 }
 
 fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
@@ -106,6 +235,118 @@ fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
     println!(
         "wrote {}/{{pores.csv,throats.csv,run.json}}",
         a.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `twophase drain --packing`: a scene built from the flags.
+fn drain_packing(args: &DrainArgs, packing: PathBuf) -> anyhow::Result<ExitCode> {
+    let length = match args.length.as_deref() {
+        None | Some("number-mean-diameter") => LengthSpec::Named(NamedLength::NumberMeanDiameter),
+        Some("yade-example") => LengthSpec::Named(NamedLength::YadeExample),
+        Some(v) => LengthSpec::Value(v.parse().with_context(|| {
+            format!("--length {v:?}: a number, number-mean-diameter or yade-example")
+        })?),
+    };
+    let schedule = match &args.schedule {
+        ScheduleSpec::Events => ScheduleSection {
+            events: true,
+            ..Default::default()
+        },
+        ScheduleSpec::Pressures(p) => ScheduleSection {
+            pc: Some(p.clone()),
+            ..Default::default()
+        },
+        ScheduleSpec::Arange { start, step, end } => ScheduleSection {
+            start: Some(*start),
+            step: Some(*step),
+            end: Some(*end),
+            ..Default::default()
+        },
+    };
+    let text = toml::to_string(&Scene {
+        packing,
+        profile: args.profile.unwrap_or(ProfileChoice::Yade),
+        surface_tension: args.surface_tension.unwrap_or(0.0728),
+        trapping: !args.no_trapping,
+        body_criterion: !args.no_body_criterion,
+        reservoirs: Default::default(),
+        normalisation: NormalisationSection { length },
+        schedule,
+        network: Default::default(),
+        output: OutputSection::default(),
+    })?;
+    // Through the TOML reader, so the flags get exactly a scene file's validation.
+    let scene = Scene::from_toml(&text, std::path::Path::new("<command line>"))?;
+    print_scene_run(&twophase::pipeline::run_scene(&scene, None, &args.out)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `twophase drain --network`: read, drain, render every table, then write each file atomically.
+fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
+    let t0 = Instant::now();
+    let profile = match args.profile {
+        None | Some(ProfileChoice::Exact) => Profile::Exact,
+        Some(ProfileChoice::Yade) => Profile::Yade,
+        Some(ProfileChoice::Both) => bail!("--profile both is for packings only"),
+    };
+    let g = generic::read_generic(&dir)?;
+    let net = &g.network;
+    let rules = Rules {
+        trapping: !args.no_trapping,
+        ..match args.convention {
+            Convention::Twophase => Rules::YADE,
+            Convention::Openpnm => Rules::OPENPNM,
+        }
+    };
+    if rules.trapping && !net.touches_w.iter().any(|&o| o) {
+        bail!(
+            "{}: no pore has is_outlet set: trapping needs an outlet (or pass --no-trapping)",
+            dir.join("pores.csv").display()
+        );
+    }
+    let length = match args.length.as_deref() {
+        None => 1.0,
+        Some(v) => v
+            .parse()
+            .with_context(|| format!("--length {v:?}: generic networks take a number"))?,
+    };
+    let norm = Normalisation {
+        surface_tension: args.surface_tension.unwrap_or(1.0),
+        length,
+    };
+    let t_read = t0.elapsed();
+    let d = drainage::drain(net, profile, rules, &args.schedule, norm)?;
+    let t_drain = t0.elapsed() - t_read;
+
+    let keys = PoreKeys::Ids(&g.pore_ids);
+    let mut staged = twophase::output::Staged::new();
+    staged.add("wrc.csv", drainage::wrc_csv(&d.result));
+    staged.add(
+        "pore_states.csv",
+        drainage::pore_states_csv(keys, &d.result)?,
+    );
+    if let Some(ev) = &d.events {
+        staged.add("events.csv", drainage::events_csv(keys, ev)?);
+        staged.add("pore_events.csv", drainage::pore_events_csv(keys, ev)?);
+    }
+    staged
+        .commit(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+
+    let last = d.result.wrc.last();
+    println!(
+        "drained {} pores / {} throats ({} profile, {:?} convention): {} steps, final sw {}, {} drained, {} trapped; read {:.3} s, drainage {:.3} s",
+        net.n_pores(),
+        net.n_throats(),
+        profile.name(),
+        args.convention,
+        d.result.wrc.len(),
+        last.map(|w| w.sw).unwrap_or(1.0),
+        last.map(|w| w.n_drained).unwrap_or(0),
+        last.map(|w| w.n_trapped).unwrap_or(0),
+        t_read.as_secs_f64(),
+        t_drain.as_secs_f64(),
     );
     Ok(ExitCode::SUCCESS)
 }

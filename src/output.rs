@@ -80,6 +80,13 @@ impl Staged {
         self.files.push((name.to_string(), bytes.into()));
     }
 
+    /// Moves every file of `other` in, under the relative directory `prefix` (e.g. `"yade/"`).
+    pub fn absorb(&mut self, other: Staged, prefix: &str) {
+        for (name, bytes) in other.files {
+            self.add(&format!("{prefix}{name}"), bytes);
+        }
+    }
+
     /// Writes every staged file into `dir` (each atomically), creating `dir` if needed.
     pub fn commit(self, dir: &Path) -> std::io::Result<Vec<std::path::PathBuf>> {
         std::fs::create_dir_all(dir)?;

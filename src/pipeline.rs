@@ -1,13 +1,19 @@
 //! The jobs a user runs, each a straight sequence of stages with per-stage timings:
-//! read the packing → triangulate and build the network → write the results directory.
+//! scene → packing → triangulation and network → drainage → results directory → figures.
 //!
 //! Nothing here computes geometry or physics; it calls the stage modules in order and records
 //! what they did in `run.json`.
 
+use crate::drainage::{
+    drain, events_csv, numpy_arange, pore_events_csv, pore_states_csv, wrc_csv, Drainage,
+    DrainageError, DrainageNetwork, Normalisation, PoreKeys, Rules, ScheduleSpec,
+};
 use crate::network::{build_network, stage_network, NetworkError, PoreNetwork, ReservoirFaces};
 use crate::output::{command_line, utc_now, Staged};
 use crate::packing::{read_packing, Packing, PackingError, PackingWarning};
+use crate::plot::{draw, Curve, Figure, PlotError};
 use crate::profile::{NetworkOptions, Profile};
+use crate::scene::{Scene, SceneError, ScheduleKind};
 use crate::walls::WALL_NAMES;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -24,6 +30,12 @@ pub enum JobError {
         #[source]
         source: NetworkError,
     },
+    #[error(transparent)]
+    Scene(SceneError),
+    #[error("drainage: {0}")]
+    Drainage(DrainageError),
+    #[error("figures: {0}")]
+    Plot(PlotError),
     #[error("{dir}: cannot write results: {source}")]
     Write {
         dir: PathBuf,
@@ -118,5 +130,276 @@ fn network_run_json(job: &NetworkJob, packing_path: &Path, profile: Profile) -> 
             "write_s": job.write_s,
             "total_s": job.total_s,
         },
+    })
+}
+
+/// The drainage input of a pore network: void volumes, the body criterion γ/R_body (0 when the
+/// criterion is off), reservoir faces, the saturation sets (Yade's `getSaturation(False)`:
+/// no reservoir, no wall vertex; `getSaturation(True)`: no reservoir) and the throat criterion
+/// γ/r_t (+∞ for r_t ≤ 0, which Yade never invades).
+pub fn drainage_input(
+    net: &PoreNetwork,
+    surface_tension: f64,
+    body_criterion: bool,
+) -> DrainageNetwork {
+    let n = net.n_spheres as u32;
+    let (w, nw) = (
+        n + net.reservoir_faces.wetting as u32,
+        n + net.reservoir_faces.non_wetting as u32,
+    );
+    let touches_w: Vec<bool> = net.pore_vertices.iter().map(|v| v.contains(&w)).collect();
+    let touches_nw: Vec<bool> = net.pore_vertices.iter().map(|v| v.contains(&nw)).collect();
+    let reservoir = |p: usize| touches_w[p] || touches_nw[p];
+    DrainageNetwork {
+        pore_volume: net.pore_void_volume.clone(),
+        pore_entry_pressure: if body_criterion {
+            net.pore_body_radius
+                .iter()
+                .map(|&r| surface_tension / r)
+                .collect()
+        } else {
+            vec![0.0; net.n_pores()]
+        },
+        in_saturation: (0..net.n_pores())
+            .map(|p| !reservoir(p) && net.pore_n_walls[p] == 0)
+            .collect(),
+        in_saturation_with_walls: (0..net.n_pores()).map(|p| !reservoir(p)).collect(),
+        touches_w,
+        touches_nw,
+        throat_pores: net.throat_pores.clone(),
+        throat_entry_pressure: net
+            .throat_entry_radius
+            .iter()
+            .map(|&r| {
+                if r > 0.0 {
+                    surface_tension / r
+                } else if r.is_nan() {
+                    r
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect(),
+    }
+}
+
+/// What one profile of a scene produced.
+pub struct ProfileRun {
+    pub profile: Profile,
+    pub dir: PathBuf,
+    pub network: PoreNetwork,
+    pub drainage: Drainage,
+    pub drainage_s: f64,
+}
+
+/// What [`run_scene`] did.
+pub struct SceneRun {
+    pub packing: Packing,
+    pub warnings: Vec<PackingWarning>,
+    pub runs: Vec<ProfileRun>,
+    pub figures: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub total_s: f64,
+}
+
+/// `twophase run SCENE` (and `twophase drain --packing`): packing → network → drainage →
+/// results directory, for each profile of the scene (into `out/<profile>/` when there are
+/// two), then the figures. Nothing is written unless every stage of every profile succeeded.
+pub fn run_scene(
+    scene: &Scene,
+    scene_file: Option<&Path>,
+    out: &Path,
+) -> Result<SceneRun, JobError> {
+    let start = Instant::now();
+    let scene_name = scene_file.unwrap_or(Path::new("<command line>"));
+    let (packing, warnings) = read_packing(&scene.packing)?;
+    let read_s = start.elapsed().as_secs_f64();
+    let gamma = scene.surface_tension;
+    let (d_norm, d_norm_what) = scene.normalisation.length.resolve(&packing);
+    let norm = Normalisation {
+        surface_tension: gamma,
+        length: d_norm,
+    };
+    let kind = scene.schedule_kind(scene_name).map_err(JobError::Scene)?;
+    let (spec, schedule_json) = match &kind {
+        ScheduleKind::Pressures(p) => (
+            ScheduleSpec::Pressures(p.clone()),
+            json!({"kind": "list", "steps": p.len()}),
+        ),
+        ScheduleKind::Events => (ScheduleSpec::Events, json!({"kind": "events"})),
+        ScheduleKind::Arange {
+            start,
+            step,
+            end,
+            length,
+        } => {
+            let (l, what) = length.resolve(&packing);
+            let units = Normalisation {
+                surface_tension: gamma,
+                length: l,
+            };
+            let pg = numpy_arange(*start, *step, *end).map_err(JobError::Drainage)?;
+            let pc: Vec<f64> = pg.iter().map(|&g| units.pressure(g)).collect();
+            (
+                ScheduleSpec::Pressures(pc),
+                json!({"kind": "arange", "start": start, "step": step, "end": end,
+                       "steps": pg.len(), "length": l, "length_is": what,
+                       "pc": "(pg·γ)/length for pg in numpy.arange(start, end, step)"}),
+            )
+        }
+    };
+    let rules = Rules {
+        trapping: scene.trapping,
+        ..Rules::YADE
+    };
+    let profiles = scene.profile.profiles();
+    let mut staged = Staged::new();
+    let mut runs = Vec::new();
+    for &profile in &profiles {
+        let dir_name = if profiles.len() > 1 {
+            format!("{}/", profile.name())
+        } else {
+            String::new()
+        };
+        let options = scene.network.options(profile);
+        let network = build_network(
+            &packing,
+            None,
+            &options,
+            scene.reservoir_faces(),
+            scene.body_criterion,
+        )
+        .map_err(|source| JobError::Network {
+            file: scene.packing.clone(),
+            source,
+        })?;
+        let t = Instant::now();
+        let input = drainage_input(&network, gamma, scene.body_criterion);
+        let drainage = drain(&input, profile, rules, &spec, norm).map_err(JobError::Drainage)?;
+        let drainage_s = t.elapsed().as_secs_f64();
+        let keys: Vec<[u32; 4]> = (0..network.n_pores())
+            .map(|p| network.pore_key(p))
+            .collect();
+        let pk = PoreKeys::Vertices(&keys);
+        if scene.output.network {
+            let mut s = Staged::new();
+            stage_network(&mut s, &network);
+            staged.absorb(s, &dir_name);
+        }
+        if scene.output.wrc {
+            staged.add(&format!("{dir_name}wrc.csv"), wrc_csv(&drainage.result));
+        }
+        if scene.output.pore_states {
+            staged.add(
+                &format!("{dir_name}pore_states.csv"),
+                pore_states_csv(pk, &drainage.result).map_err(JobError::Drainage)?,
+            );
+        }
+        if let (true, Some(ev)) = (scene.output.events, &drainage.events) {
+            staged.add(
+                &format!("{dir_name}events.csv"),
+                events_csv(pk, ev).map_err(JobError::Drainage)?,
+            );
+            staged.add(
+                &format!("{dir_name}pore_events.csv"),
+                pore_events_csv(pk, ev).map_err(JobError::Drainage)?,
+            );
+        }
+        let t = &network.timings;
+        let last = drainage.result.wrc.last();
+        let run_json = json!({
+            "program": "twophase",
+            "version": env!("CARGO_PKG_VERSION"),
+            "cgal_version": crate::triangulation::cgal_version(),
+            "profile": profile.name(),
+            "options": options,
+            "rules": {"criterion": format!("{:?}", rules.criterion), "trapping": rules.trapping},
+            "body_criterion": scene.body_criterion,
+            "scene_file": scene_file.map(|p| p.display().to_string()),
+            "scene": scene,
+            "packing": scene.packing.display().to_string(),
+            "command": command_line(),
+            "date": utc_now(),
+            "surface_tension": gamma,
+            "normalisation": {"length": d_norm, "length_is": d_norm_what, "pc_norm": "pc·length/γ"},
+            "schedule": schedule_json,
+            "reservoirs": {
+                "W": WALL_NAMES[network.reservoir_faces.wetting],
+                "NW": WALL_NAMES[network.reservoir_faces.non_wetting],
+            },
+            "counts": {
+                "spheres": network.n_spheres,
+                "pores": network.n_pores(),
+                "throats": network.n_throats(),
+                "pores_by_walls": &network.pores_by_walls()[..4],
+                "hidden": network.hidden.len(),
+                "hidden_ids": network.hidden,
+                "steps": drainage.result.wrc.len(),
+                "events": drainage.events.as_ref().map(|e| e.events.len()),
+            },
+            "final": last.map(|r| json!({"pc": r.pc, "pc_norm": r.pc_norm, "sw": r.sw, "sw_with_walls": r.sw_with_walls, "n_drained": r.n_drained, "n_trapped": r.n_trapped})),
+            "warnings": warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+            "timings": {
+                "read_s": read_s,
+                "triangulation_s": t.triangulation_s,
+                "volumes_s": t.volumes_s,
+                "body_radius_s": t.body_radius_s,
+                "throats_s": t.throats_s,
+                "drainage_s": drainage_s,
+            },
+        });
+        staged.add(
+            &format!("{dir_name}run.json"),
+            serde_json::to_string_pretty(&run_json).unwrap(),
+        );
+        runs.push(ProfileRun {
+            profile,
+            dir: out.join(&dir_name),
+            network,
+            drainage,
+            drainage_s,
+        });
+    }
+    staged.commit(out).map_err(|source| JobError::Write {
+        dir: out.to_path_buf(),
+        source,
+    })?;
+    let mut figures = Vec::new();
+    if scene.output.plots {
+        let curves: Vec<Curve> = runs
+            .iter()
+            .map(|r| Curve {
+                label: format!("{} profile", r.profile.name()),
+                points: r
+                    .drainage
+                    .result
+                    .wrc
+                    .iter()
+                    .map(|w| (w.sw, w.pc_norm))
+                    .collect(),
+            })
+            .collect();
+        let title = format!("Water retention, {} spheres", packing.len());
+        let y_label = "normalised capillary pressure pc·D/γ";
+        figures.extend(
+            draw(
+                &out.join("wrc"),
+                &Figure {
+                    title: &title,
+                    x_label: "wetting saturation sw",
+                    y_label,
+                    curves: &curves,
+                },
+            )
+            .map_err(JobError::Plot)?,
+        );
+    }
+    Ok(SceneRun {
+        packing,
+        warnings,
+        runs,
+        figures,
+        out: out.to_path_buf(),
+        total_s: start.elapsed().as_secs_f64(),
     })
 }

@@ -1,0 +1,508 @@
+//! Scene files: what to run, as TOML (serde), with defaults and validation.
+//!
+//! A scene names a packing, a fidelity profile, the fluids (surface tension), the two reservoir
+//! faces, the pc schedule, the normalisation length, the drainage switches and the outputs.
+//! Unknown keys are an error; every error names the scene file and the key.
+//!
+//! ```toml
+//! packing = "../reference-data/n1000/packing.txt"   # relative to this file
+//! profile = "yade"            # "yade", "exact" or "both"
+//! surface_tension = 10.0      # γ, in the scene's pressure × length unit (default 0.0728)
+//! trapping = true
+//! body_criterion = true
+//!
+//! [reservoirs]                # default: W at ymin, NW at ymax (Yade's fixed choice)
+//! wetting = "ymin"
+//! non_wetting = "ymax"
+//!
+//! [normalisation]             # the length D̄ of pc_norm = pc·D̄/γ
+//! length = "number-mean-diameter"   # or "yade-example" ((r_max + r_min)/2, a radius) or a number
+//!
+//! [schedule]                  # one of: pc = [...], start/step/end, events = true
+//! start = 1e-5
+//! step = 0.1
+//! end = 15.0
+//! length = "yade-example"     # the length of start/step/end (default: normalisation.length)
+//!
+//! [output]
+//! dir = "../results/n1000"    # relative to this file; --out overrides it
+//! network = true              # pores.csv, throats.csv
+//! plots = true
+//! events = true               # exact profile: events.csv, pore_events.csv
+//! ```
+
+use crate::packing::Packing;
+use crate::profile::{
+    BodyRadiusMethod, MspSolver, NetworkOptions, Profile, WallThroatMethod, WallVolumeConstants,
+};
+use crate::walls::WALL_NAMES;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Why a scene was rejected.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}: {message}")]
+    Toml { file: PathBuf, message: String },
+    #[error("{file}: `{key}`: {message}")]
+    Invalid {
+        file: PathBuf,
+        key: &'static str,
+        message: String,
+    },
+}
+
+/// Which profiles a scene runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ProfileChoice {
+    #[default]
+    Yade,
+    Exact,
+    /// Both, each into its own subdirectory, with overlaid figures.
+    Both,
+}
+
+impl ProfileChoice {
+    pub fn profiles(self) -> Vec<Profile> {
+        match self {
+            ProfileChoice::Yade => vec![Profile::Yade],
+            ProfileChoice::Exact => vec![Profile::Exact],
+            ProfileChoice::Both => vec![Profile::Yade, Profile::Exact],
+        }
+    }
+}
+
+/// A length: one of the named means of the packing, or a value.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LengthSpec {
+    Named(NamedLength),
+    Value(f64),
+}
+
+/// The named lengths.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NamedLength {
+    /// Σ 2r_i / N, in file order.
+    NumberMeanDiameter,
+    /// Yade's example `meanDiameter` = (r_max + r_min)/2 — a radius despite its name.
+    YadeExample,
+}
+
+impl Default for LengthSpec {
+    fn default() -> Self {
+        LengthSpec::Named(NamedLength::NumberMeanDiameter)
+    }
+}
+
+impl LengthSpec {
+    /// The value for `packing`, and a description for run.json.
+    pub fn resolve(&self, packing: &Packing) -> (f64, String) {
+        match self {
+            LengthSpec::Value(v) => (*v, format!("{v} (given)")),
+            LengthSpec::Named(NamedLength::NumberMeanDiameter) => {
+                let d = packing.radii.iter().map(|r| 2.0 * r).sum::<f64>() / packing.len() as f64;
+                (d, "number-mean diameter Σ2r/N".into())
+            }
+            LengthSpec::Named(NamedLength::YadeExample) => {
+                let (lo, hi) = packing.radius_range();
+                (
+                    (hi + lo) / 2.0,
+                    "Yade example's (r_max + r_min)/2 (a radius)".into(),
+                )
+            }
+        }
+    }
+}
+
+/// The reservoir faces by name.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reservoirs {
+    #[serde(default = "ymin")]
+    pub wetting: String,
+    #[serde(default = "ymax")]
+    pub non_wetting: String,
+}
+
+fn ymin() -> String {
+    "ymin".into()
+}
+fn ymax() -> String {
+    "ymax".into()
+}
+
+impl Default for Reservoirs {
+    fn default() -> Self {
+        Reservoirs {
+            wetting: ymin(),
+            non_wetting: ymax(),
+        }
+    }
+}
+
+/// `[normalisation]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalisationSection {
+    #[serde(default)]
+    pub length: LengthSpec,
+}
+
+/// `[schedule]`: exactly one of `pc`, `start/step/end`, `events = true`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleSection {
+    /// Explicit capillary pressures (pressure units).
+    pub pc: Option<Vec<f64>>,
+    /// numpy-arange start/step/end in normalised units.
+    pub start: Option<f64>,
+    pub step: Option<f64>,
+    pub end: Option<f64>,
+    /// The length normalising start/step/end (default: the scene's normalisation length).
+    pub length: Option<LengthSpec>,
+    /// Every invasion event.
+    #[serde(default)]
+    pub events: bool,
+}
+
+/// `[network]`: overrides of single switches of the profile.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkSection {
+    pub body_radius: Option<BodyRadiusMethod>,
+    pub msp_solver: Option<MspSolver>,
+    pub wall_throats: Option<WallThroatMethod>,
+    pub wall_volume_constants: Option<WallVolumeConstants>,
+}
+
+impl NetworkSection {
+    /// The profile's switches with these overrides.
+    pub fn options(&self, profile: Profile) -> NetworkOptions {
+        let mut o = NetworkOptions::for_profile(profile);
+        if let Some(v) = self.body_radius {
+            o.body_radius = v;
+        }
+        if let Some(v) = self.msp_solver {
+            o.msp_solver = v;
+        }
+        if let Some(v) = self.wall_throats {
+            o.wall_throats = v;
+        }
+        if let Some(v) = self.wall_volume_constants {
+            o.wall_volume_constants = v;
+        }
+        o
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    pub dir: Option<PathBuf>,
+    #[serde(default)]
+    pub network: bool,
+    #[serde(default = "yes")]
+    pub wrc: bool,
+    #[serde(default = "yes")]
+    pub pore_states: bool,
+    #[serde(default = "yes")]
+    pub plots: bool,
+    #[serde(default = "yes")]
+    pub events: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        OutputSection {
+            dir: None,
+            network: false,
+            wrc: true,
+            pore_states: true,
+            plots: true,
+            events: true,
+        }
+    }
+}
+
+fn default_surface_tension() -> f64 {
+    0.0728
+}
+
+/// A scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub packing: PathBuf,
+    #[serde(default)]
+    pub profile: ProfileChoice,
+    #[serde(default = "default_surface_tension")]
+    pub surface_tension: f64,
+    #[serde(default = "yes")]
+    pub trapping: bool,
+    #[serde(default = "yes")]
+    pub body_criterion: bool,
+    #[serde(default)]
+    pub reservoirs: Reservoirs,
+    #[serde(default)]
+    pub normalisation: NormalisationSection,
+    pub schedule: ScheduleSection,
+    #[serde(default)]
+    pub network: NetworkSection,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// The schedule of a scene, resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScheduleKind {
+    Pressures(Vec<f64>),
+    /// numpy-arange in units of `length`.
+    Arange {
+        start: f64,
+        step: f64,
+        end: f64,
+        length: LengthSpec,
+    },
+    Events,
+}
+
+impl Scene {
+    /// Reads and validates a scene file; relative paths become relative to its directory.
+    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        let mut scene = Scene::from_toml(&text, path)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        scene.packing = base.join(&scene.packing);
+        if let Some(dir) = &scene.output.dir {
+            scene.output.dir = Some(base.join(dir));
+        }
+        Ok(scene)
+    }
+
+    /// Parses and validates scene text; `file` names it in errors.
+    pub fn from_toml(text: &str, file: &Path) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Toml {
+            file: file.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        scene.validate(file)?;
+        Ok(scene)
+    }
+
+    fn validate(&self, file: &Path) -> Result<(), SceneError> {
+        let invalid = |key, message: String| SceneError::Invalid {
+            file: file.to_path_buf(),
+            key,
+            message,
+        };
+        if !(self.surface_tension.is_finite() && self.surface_tension > 0.0) {
+            return Err(invalid(
+                "surface_tension",
+                format!("{} must be a finite number > 0", self.surface_tension),
+            ));
+        }
+        let w = face_index(&self.reservoirs.wetting)
+            .ok_or_else(|| invalid("reservoirs.wetting", bad_face(&self.reservoirs.wetting)))?;
+        let nw = face_index(&self.reservoirs.non_wetting).ok_or_else(|| {
+            invalid(
+                "reservoirs.non_wetting",
+                bad_face(&self.reservoirs.non_wetting),
+            )
+        })?;
+        if w / 2 != nw / 2 || w == nw {
+            return Err(invalid(
+                "reservoirs",
+                format!(
+                    "{} and {} are not two opposite faces of the box",
+                    self.reservoirs.wetting, self.reservoirs.non_wetting
+                ),
+            ));
+        }
+        for (key, l) in [
+            ("normalisation.length", Some(&self.normalisation.length)),
+            ("schedule.length", self.schedule.length.as_ref()),
+        ] {
+            if let Some(LengthSpec::Value(v)) = l {
+                if !(v.is_finite() && *v > 0.0) {
+                    return Err(invalid(key, format!("{v} must be a finite length > 0")));
+                }
+            }
+        }
+        self.schedule_kind(file)?;
+        Ok(())
+    }
+
+    /// The schedule, checked: exactly one form.
+    pub fn schedule_kind(&self, file: &Path) -> Result<ScheduleKind, SceneError> {
+        let s = &self.schedule;
+        let invalid = |message: String| SceneError::Invalid {
+            file: file.to_path_buf(),
+            key: "schedule",
+            message,
+        };
+        let arange = [s.start, s.step, s.end];
+        let n_arange = arange.iter().filter(|x| x.is_some()).count();
+        let forms = usize::from(s.pc.is_some()) + usize::from(n_arange > 0) + usize::from(s.events);
+        if forms != 1 {
+            return Err(invalid(
+                "give exactly one of `pc = [...]`, `start`/`step`/`end`, `events = true`".into(),
+            ));
+        }
+        if s.length.is_some() && n_arange == 0 {
+            return Err(invalid("`length` applies to start/step/end only".into()));
+        }
+        if let Some(pc) = &s.pc {
+            if pc.is_empty() {
+                return Err(invalid("`pc` is empty".into()));
+            }
+            for (i, w) in pc.windows(2).enumerate() {
+                if !(w[1] >= w[0]) {
+                    return Err(invalid(format!(
+                        "`pc` must be non-decreasing: pc[{}] = {} after {}",
+                        i + 1,
+                        w[1],
+                        w[0]
+                    )));
+                }
+            }
+            if let Some(x) = pc.iter().find(|x| !x.is_finite()) {
+                return Err(invalid(format!("`pc` has the non-finite value {x}")));
+            }
+            return Ok(ScheduleKind::Pressures(pc.clone()));
+        }
+        if s.events {
+            return Ok(ScheduleKind::Events);
+        }
+        let [Some(start), Some(step), Some(end)] = arange else {
+            return Err(invalid("`start`, `step` and `end` go together".into()));
+        };
+        if !(start.is_finite() && step.is_finite() && end.is_finite() && step > 0.0 && end > start)
+        {
+            return Err(invalid(format!(
+                "start {start}, step {step}, end {end}: need finite values, step > 0, end > start"
+            )));
+        }
+        Ok(ScheduleKind::Arange {
+            start,
+            step,
+            end,
+            length: s
+                .length
+                .clone()
+                .unwrap_or_else(|| self.normalisation.length.clone()),
+        })
+    }
+
+    /// Wall indices of the reservoir faces (validated at load).
+    pub fn reservoir_faces(&self) -> crate::network::ReservoirFaces {
+        crate::network::ReservoirFaces {
+            wetting: face_index(&self.reservoirs.wetting).expect("validated"),
+            non_wetting: face_index(&self.reservoirs.non_wetting).expect("validated"),
+        }
+    }
+}
+
+fn face_index(name: &str) -> Option<usize> {
+    WALL_NAMES.iter().position(|&n| n == name)
+}
+
+fn bad_face(name: &str) -> String {
+    format!(
+        "{name:?} is not a face; use one of {}",
+        WALL_NAMES.join(", ")
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scene, SceneError> {
+        Scene::from_toml(text, Path::new("s.toml"))
+    }
+
+    const MINIMAL: &str = "packing = \"p.txt\"\n[schedule]\nevents = true\n";
+
+    #[test]
+    fn defaults() {
+        let s = parse(MINIMAL).unwrap();
+        assert_eq!(s.profile, ProfileChoice::Yade);
+        assert_eq!(s.surface_tension, 0.0728);
+        assert!(s.trapping && s.body_criterion);
+        assert_eq!(s.reservoir_faces(), Default::default());
+        assert_eq!(s.normalisation.length, LengthSpec::default());
+        assert_eq!(
+            s.schedule_kind(Path::new("s")).unwrap(),
+            ScheduleKind::Events
+        );
+    }
+
+    #[test]
+    fn arange_with_its_own_length() {
+        let s = parse(
+            "packing = \"p\"\nsurface_tension = 10\n[schedule]\nstart = 1e-5\nstep = 0.1\nend = 15\nlength = \"yade-example\"\n",
+        )
+        .unwrap();
+        match s.schedule_kind(Path::new("s")).unwrap() {
+            ScheduleKind::Arange { length, .. } => {
+                assert_eq!(length, LengthSpec::Named(NamedLength::YadeExample))
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn unknown_keys_are_errors() {
+        let e = parse(&format!("{MINIMAL}colour = 3\n")).unwrap_err();
+        assert!(e.to_string().contains("colour"), "{e}");
+        let e = parse("packing = \"p\"\n[schedule]\nevents = true\nstepp = 1\n").unwrap_err();
+        assert!(e.to_string().contains("stepp"), "{e}");
+        let e = parse(&format!("{MINIMAL}[output]\nplot = true\n")).unwrap_err();
+        assert!(e.to_string().contains("plot"), "{e}");
+    }
+
+    #[test]
+    fn invalid_values_name_their_key() {
+        let e = parse(&format!("{MINIMAL}surface_tension = -1\n")).unwrap_err();
+        assert!(e.to_string().contains("`surface_tension`"), "{e}");
+        let e = parse(&format!("{MINIMAL}[reservoirs]\nwetting = \"xmin\"\n")).unwrap_err();
+        assert!(e.to_string().contains("not two opposite faces"), "{e}");
+        let e = parse(&format!("{MINIMAL}[reservoirs]\nwetting = \"top\"\n")).unwrap_err();
+        assert!(e.to_string().contains("`reservoirs.wetting`"), "{e}");
+        let e = parse("packing = \"p\"\n[schedule]\nevents = true\npc = [1.0]\n").unwrap_err();
+        assert!(e.to_string().contains("exactly one"), "{e}");
+        let e = parse("packing = \"p\"\n[schedule]\npc = [2.0, 1.0]\n").unwrap_err();
+        assert!(e.to_string().contains("non-decreasing"), "{e}");
+        let e = parse("packing = \"p\"\n[schedule]\nstart = 1\nstep = 0.1\n").unwrap_err();
+        assert!(e.to_string().contains("go together"), "{e}");
+        let e = parse(&format!("{MINIMAL}[normalisation]\nlength = 0\n")).unwrap_err();
+        assert!(e.to_string().contains("`normalisation.length`"), "{e}");
+        let e = parse("packing = \"p\"\n").unwrap_err();
+        assert!(e.to_string().contains("schedule"), "{e}");
+    }
+
+    #[test]
+    fn network_overrides() {
+        let s = parse(&format!("{MINIMAL}[network]\nbody_radius = \"exact\"\n")).unwrap();
+        let o = s.network.options(Profile::Yade);
+        assert_eq!(o.body_radius, BodyRadiusMethod::Exact);
+        assert_eq!(o.msp_solver, MspSolver::YadeBisection);
+    }
+}
