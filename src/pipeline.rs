@@ -6,7 +6,7 @@
 
 use crate::drainage::{
     drain, events_csv, numpy_arange, pore_events_csv, pore_states_csv, wrc_csv, Drainage,
-    DrainageError, DrainageNetwork, Normalisation, PoreKeys, Rules, ScheduleSpec,
+    DrainageError, DrainageNetwork, Normalisation, PoreKeys, Rules, ScheduleSpec, NEVER,
 };
 use crate::network::{build_network, stage_network, NetworkError, PoreNetwork, ReservoirFaces};
 use crate::output::{command_line, utc_now, Staged};
@@ -290,9 +290,16 @@ pub fn run_scene(
             staged.add(&format!("{dir_name}wrc.csv"), wrc_csv(&drainage.result));
         }
         if scene.output.pore_states {
+            // The contract (and Yade's export) gives reservoir pores −1: they are boundary
+            // conditions, not drained by the invasion (internally the NW reservoir is NW from
+            // step 0).
+            let mut contract = drainage.result.clone();
+            for p in (0..input.n_pores()).filter(|&p| input.is_reservoir(p)) {
+                contract.drained_step[p] = NEVER;
+            }
             staged.add(
                 &format!("{dir_name}pore_states.csv"),
-                pore_states_csv(pk, &drainage.result).map_err(JobError::Drainage)?,
+                pore_states_csv(pk, &contract).map_err(JobError::Drainage)?,
             );
         }
         if let (true, Some(ev)) = (scene.output.events, &drainage.events) {

@@ -373,7 +373,7 @@ impl Scene {
                 return Err(invalid("`pc` is empty".into()));
             }
             for (i, w) in pc.windows(2).enumerate() {
-                if !(w[1] >= w[0]) {
+                if w[1] < w[0] {
                     return Err(invalid(format!(
                         "`pc` must be non-decreasing: pc[{}] = {} after {}",
                         i + 1,

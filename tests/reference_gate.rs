@@ -60,3 +60,71 @@ fn yade_profile_network_passes_the_gate_on_every_case() {
         );
     }
 }
+
+/// The drainage scene of a case, from what its provenance recorded of the Yade run.
+fn drainage_scene(case: &Path) -> twophase::scene::Scene {
+    use twophase::scene::*;
+    let text = std::fs::read_to_string(case.join("provenance.toml")).unwrap();
+    let prov: toml::Value = toml::from_str(&text).unwrap();
+    let d = &prov["drainage"];
+    let f = |k: &str| {
+        d[k].as_float()
+            .unwrap_or_else(|| panic!("{}: drainage.{k}", case.display()))
+    };
+    Scene {
+        packing: case.join("packing.txt"),
+        profile: ProfileChoice::Yade,
+        surface_tension: f("surface_tension"),
+        trapping: d["isPhaseTrapped"].as_bool().unwrap(),
+        body_criterion: true,
+        reservoirs: Default::default(),
+        normalisation: NormalisationSection {
+            length: LengthSpec::Value(f("pc_norm_length")),
+        },
+        schedule: ScheduleSection {
+            start: Some(f("pc_start")),
+            step: Some(f("pc_step")),
+            end: Some(f("pc_end")),
+            length: Some(LengthSpec::Value(f("norm_length"))),
+            ..Default::default()
+        },
+        network: Default::default(),
+        output: OutputSection {
+            plots: false,
+            ..Default::default()
+        },
+    }
+}
+
+#[test]
+fn yade_profile_drainage_passes_the_gate_on_every_case() {
+    let mut checked = 0;
+    for case in cases()
+        .into_iter()
+        .filter(|c| c.join("yade-drainage").is_dir())
+    {
+        let out = tempfile::tempdir().unwrap();
+        let scene = drainage_scene(&case);
+        let run = twophase::pipeline::run_scene(&scene, None, out.path()).unwrap();
+        assert_eq!(
+            run.runs[0].drainage.result.wrc.len(),
+            150,
+            "{}",
+            case.display()
+        );
+        let tol = Tolerances::from_file(&case.join("tolerances.toml")).unwrap();
+        let agreement = compare_dirs(out.path(), &case.join("yade-drainage"), Some(&tol)).unwrap();
+        assert!(
+            agreement.passed(),
+            "{}: {}",
+            case.display(),
+            agreement.to_markdown()
+        );
+        assert!(
+            agreement.gated().count() >= 2,
+            "drained steps and sw are gated"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "drainage references checked: {checked}");
+}
