@@ -45,6 +45,7 @@ def main():
         ("network, N=40k", ("network", "bench40k/yade"), ("bench40k", "initialization_s")),
         ("150-step drainage, N=5000 (yade profile vs 150 invasion())", ("drainage", "n5000/yade-150"), ("n5000", "invasion_loop_s")),
         ("150-step drainage, N=40k", ("drainage", "bench40k/yade-150"), ("bench40k", "invasion_loop_s")),
+        ("event-resolved drainage, N=5000 (exact)", ("drainage", "n5000/exact-events"), None),
         ("event-resolved drainage, N=40k (exact)", ("drainage", "bench40k/exact-events"), None),
     ]
     print()
