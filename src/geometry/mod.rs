@@ -9,6 +9,9 @@
 pub mod body_radius;
 pub mod cell_volume;
 pub mod exact;
+pub mod exact_clearance;
+pub mod exact_msp;
+pub mod exact_wall_msp;
 pub mod inscribed_circle;
 pub mod msp;
 pub mod solid_angle;

@@ -1,0 +1,788 @@
+//! The largest ball (disc) of a polytope that overlaps none of a few solids, and the balls
+//! tangent to all of them: the common engine of the exact pore-body sphere and of the exact
+//! inscribed circle of a throat.
+//!
+//! **Solids** are spheres (clearance |P − c| − r) and half-spaces bounded by a wall plane
+//! (clearance n·P − w, the signed distance to the plane, positive on the inner side). The
+//! clearance F(P) of a point is the smallest clearance over the solids: the radius of the
+//! largest ball centred at P that overlaps none of them (negative inside a solid).
+//!
+//! **Regions** are K = conv(points) + cone(directions), with points the sphere centres and
+//! directions the outward wall normals. This is the limit of a cell of the regular
+//! triangulation whose wall vertices are Yade's far wall spheres: 4 sphere centres give the
+//! tetrahedron, 3 centres and a wall the prism from the sphere triangle down to the wall, 2
+//! centres and 2 walls the wedge down to the corner line, 1 centre and 3 walls the box down to
+//! the corner. A facet is the same with one generator fewer (triangle, the quadrilateral
+//! between two sphere centres and their projections on a wall, the rectangle between a sphere
+//! centre and two walls). With g = dim + 1 generators in general position, K is a (projective)
+//! simplex: every subset of its generators that contains a point spans a face.
+//!
+//! **Equal-clearance points.** On the affine span of a face of dimension k, the points where
+//! k + 1 solids have the same clearance ρ solve k + 1 equations in k + 1 unknowns. With a
+//! sphere s₀ among them, subtracting its squared equation |x|² = (r₀ + ρ)² (x = P − c₀) from
+//! the others makes them linear in (x, ρ): 2 dⱼ·x + 2(rⱼ − r₀)ρ = |dⱼ|² − rⱼ² + r₀² for a
+//! sphere, n·x − ρ = w − n·c₀ for a plane, and m·x = m·(p₀ − c₀) for each normal m of the
+//! face. These three rows in four unknowns are solved by Gaussian elimination with complete
+//! pivoting, (x, ρ) = z₀ + t z₁, and the squared equation becomes a quadratic in t, solved
+//! with the cancellation-free formula. Without a sphere all rows are linear (4 × 4).
+//! Each root is then polished by a Newton step on the unsquared equations.
+//!
+//! **Maximum.** Every clearance function is convex (spheres) or affine (planes), so a local
+//! maximum of F over K lies at a point where the number of equal smallest clearances exceeds
+//! the dimension of the face it lies on: a tangent ball in the interior, an equal-clearance
+//! point of k + 1 solids on a k-face, a generator point. [`max_clearance`] enumerates them
+//! all (every face × every active set; 57 small solves for a cell), keeps the candidates that
+//! lie in their face (coefficients ≥ −1e-12) and returns the largest true clearance F.
+//!
+//! Inputs are centred on the mean of the sphere centres and scaled by a power of two near
+//! the region's size, so results are translation invariant and exactly scale covariant under
+//! powers of two. The engine must not know about cells, throats or Yade.
+
+// `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::vec3::{add, cross, dot, norm, norm2, scale, sub, Vec3};
+
+/// A solid bounding the pore space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Solid {
+    Sphere {
+        center: Vec3,
+        radius: f64,
+    },
+    /// The half-space behind a wall: clearance n·P − offset, n the inward unit normal.
+    Plane {
+        normal: Vec3,
+        offset: f64,
+    },
+}
+
+impl Solid {
+    /// Signed distance from `p` to the solid's surface (negative inside).
+    #[inline]
+    pub(crate) fn clearance(&self, p: &Vec3) -> f64 {
+        match self {
+            Solid::Sphere { center, radius } => norm(&sub(p, center)) - radius,
+            Solid::Plane { normal, offset } => dot(normal, p) - offset,
+        }
+    }
+}
+
+/// K = conv(points) + cone(dirs).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Region {
+    pub(crate) points: [Vec3; 4],
+    pub(crate) n_points: usize,
+    pub(crate) dirs: [Vec3; 3],
+    pub(crate) n_dirs: usize,
+}
+
+impl Region {
+    pub(crate) fn new(points: &[Vec3], dirs: &[Vec3]) -> Self {
+        let mut r = Region {
+            points: [[0.0; 3]; 4],
+            n_points: points.len(),
+            dirs: [[0.0; 3]; 3],
+            n_dirs: dirs.len(),
+        };
+        r.points[..points.len()].copy_from_slice(points);
+        r.dirs[..dirs.len()].copy_from_slice(dirs);
+        r
+    }
+
+    fn n_generators(&self) -> usize {
+        self.n_points + self.n_dirs
+    }
+}
+
+/// A ball centred at `center` with radius `radius` (= its clearance).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Ball {
+    pub(crate) center: Vec3,
+    pub(crate) radius: f64,
+}
+
+/// The smallest clearance over `solids`.
+pub(crate) fn min_clearance(solids: &[Solid], p: &Vec3) -> f64 {
+    solids
+        .iter()
+        .map(|s| s.clearance(p))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Tolerance on the coefficients of a candidate in its face.
+const INSIDE_TOL: f64 = 1e-12;
+
+/// The affine span of a face: a base point, its spanning vectors (and which are point
+/// differences), and orthonormal normals of the span (3 − dim of them).
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    base: Vec3,
+    span: [Vec3; 3],
+    span_is_point: [bool; 3],
+    dim: usize,
+    normals: [Vec3; 3],
+}
+
+impl Frame {
+    /// The face spanned by the generators in `mask` (bit g: generator g, points first).
+    /// `None` if the mask holds no point or the generators are (numerically) dependent.
+    fn new(region: &Region, mask: u32) -> Option<Frame> {
+        let n_gen = region.n_generators();
+        let mut base = None;
+        let mut span = [[0.0; 3]; 3];
+        let mut span_is_point = [false; 3];
+        let mut dim = 0;
+        for g in 0..n_gen {
+            if mask & (1 << g) == 0 {
+                continue;
+            }
+            if g < region.n_points {
+                match base {
+                    None => base = Some(region.points[g]),
+                    Some(b) => {
+                        span[dim] = sub(&region.points[g], &b);
+                        span_is_point[dim] = true;
+                        dim += 1;
+                    }
+                }
+            } else {
+                span[dim] = region.dirs[g - region.n_points];
+                dim += 1;
+            }
+        }
+        let base = base?;
+        let mut normals = [[0.0; 3]; 3];
+        match dim {
+            0 => normals = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            1 => {
+                let l = norm(&span[0]);
+                if !(l > 1e-14) {
+                    return None;
+                }
+                let u = scale(&span[0], 1.0 / l);
+                // The axis least aligned with u, orthogonalised.
+                let k = (0..3)
+                    .min_by(|&a, &b| u[a].abs().total_cmp(&u[b].abs()))
+                    .unwrap_or(0);
+                let mut e = [0.0; 3];
+                e[k] = 1.0;
+                let n1 = cross(&u, &e);
+                let n1 = scale(&n1, 1.0 / norm(&n1));
+                normals[0] = n1;
+                normals[1] = cross(&u, &n1);
+            }
+            2 => {
+                let m = cross(&span[0], &span[1]);
+                let l = norm(&m);
+                if !(l > 1e-14 * norm(&span[0]) * norm(&span[1])) || !(l > 0.0) {
+                    return None;
+                }
+                normals[0] = scale(&m, 1.0 / l);
+            }
+            _ => {
+                let det = dot(&span[0], &cross(&span[1], &span[2]));
+                let vol = norm(&span[0]) * norm(&span[1]) * norm(&span[2]);
+                if !(det.abs() > 1e-14 * vol) {
+                    return None;
+                }
+            }
+        }
+        Some(Frame {
+            base,
+            span,
+            span_is_point,
+            dim,
+            normals,
+        })
+    }
+
+    /// Whether `p` (assumed on the span) lies in the face: its coefficients on the spanning
+    /// vectors are ≥ −tol, and the point coefficients sum to ≤ 1 + tol.
+    fn contains(&self, p: &Vec3) -> bool {
+        let v = sub(p, &self.base);
+        let mut coef = [0.0; 3];
+        match self.dim {
+            0 => return true,
+            1 => coef[0] = dot(&v, &self.span[0]) / norm2(&self.span[0]),
+            2 => {
+                let m = &self.normals[0];
+                let det = dot(&cross(&self.span[0], &self.span[1]), m);
+                coef[0] = dot(&cross(&v, &self.span[1]), m) / det;
+                coef[1] = dot(&cross(&self.span[0], &v), m) / det;
+            }
+            _ => {
+                let [a, b, c] = self.span;
+                let det = dot(&a, &cross(&b, &c));
+                coef[0] = dot(&v, &cross(&b, &c)) / det;
+                coef[1] = dot(&a, &cross(&v, &c)) / det;
+                coef[2] = dot(&a, &cross(&b, &v)) / det;
+            }
+        }
+        let mut point_sum = 0.0;
+        for (c, &is_point) in coef.iter().zip(&self.span_is_point).take(self.dim) {
+            // `!(x >= −tol)` rejects NaN too.
+            if !(*c >= -INSIDE_TOL) {
+                return false;
+            }
+            if is_point {
+                point_sum += c;
+            }
+        }
+        point_sum <= 1.0 + INSIDE_TOL
+    }
+}
+
+/// The points of the span of `frame` where the solids `active` (dim + 1 of them) have equal
+/// clearance ρ, as (P, ρ); at most two, each polished by a Newton step.
+fn equal_clearance(solids: &[Solid], active: &[usize], frame: &Frame) -> [Option<Ball>; 2] {
+    debug_assert_eq!(active.len(), frame.dim + 1);
+    let sphere0 = active
+        .iter()
+        .copied()
+        .find(|&i| matches!(solids[i], Solid::Sphere { .. }));
+    let n_normals = 3 - frame.dim;
+    let mut none = [None, None];
+    match sphere0 {
+        None => {
+            // All active solids are planes: 4 linear rows in (P, ρ).
+            let mut rows = [[0.0; 4]; 4];
+            let mut rhs = [0.0; 4];
+            let mut k = 0;
+            for &i in active {
+                if let Solid::Plane { normal, offset } = solids[i] {
+                    rows[k] = [normal[0], normal[1], normal[2], -1.0];
+                    rhs[k] = offset;
+                    k += 1;
+                }
+            }
+            for m in &frame.normals[..n_normals] {
+                rows[k] = [m[0], m[1], m[2], 0.0];
+                rhs[k] = dot(m, &frame.base);
+                k += 1;
+            }
+            if let Some(z) = solve4(rows, rhs) {
+                none[0] = Some(Ball {
+                    center: [z[0], z[1], z[2]],
+                    radius: z[3],
+                });
+            }
+            none
+        }
+        Some(s0) => {
+            let Solid::Sphere {
+                center: c0,
+                radius: r0,
+            } = solids[s0]
+            else {
+                return none;
+            };
+            let mut rows = [[0.0; 4]; 3];
+            let mut rhs = [0.0; 3];
+            let mut k = 0;
+            for &i in active {
+                if i == s0 {
+                    continue;
+                }
+                match solids[i] {
+                    Solid::Sphere { center, radius } => {
+                        let d = sub(&center, &c0);
+                        let l = norm(&d);
+                        if !(l > 0.0) {
+                            return none;
+                        }
+                        // Row divided by 2|d|: unit normal part.
+                        rows[k] = [d[0] / l, d[1] / l, d[2] / l, (radius - r0) / l];
+                        rhs[k] = 0.5 * (l - (radius - r0) * (radius + r0) / l);
+                    }
+                    Solid::Plane { normal, offset } => {
+                        rows[k] = [normal[0], normal[1], normal[2], -1.0];
+                        rhs[k] = offset - dot(&normal, &c0);
+                    }
+                }
+                k += 1;
+            }
+            for m in &frame.normals[..n_normals] {
+                rows[k] = [m[0], m[1], m[2], 0.0];
+                rhs[k] = dot(m, &sub(&frame.base, &c0));
+                k += 1;
+            }
+            let Some((z0, z1)) = solve3x4(rows, rhs) else {
+                return none;
+            };
+            // |x0 + t x1|² − (r0 + ρ0 + t ρ1)² = A t² + 2B t + C.
+            let x0 = [z0[0], z0[1], z0[2]];
+            let x1 = [z1[0], z1[1], z1[2]];
+            let s0r = r0 + z0[3];
+            let a = norm2(&x1) - z1[3] * z1[3];
+            let b = dot(&x0, &x1) - s0r * z1[3];
+            let c = (norm(&x0) - s0r) * (norm(&x0) + s0r);
+            let mut out = [None, None];
+            for (slot, t) in out.iter_mut().zip(quadratic_roots(a, b, c)) {
+                if let Some(t) = t {
+                    let x = add(&x0, &scale(&x1, t));
+                    let ball = Ball {
+                        center: add(&c0, &x),
+                        radius: z0[3] + t * z1[3],
+                    };
+                    // The squared equations also hold for |P − cᵢ| = −(rᵢ + ρ): such a root
+                    // is no equal-clearance point unless every rᵢ + ρ ≥ 0.
+                    let genuine = active.iter().all(|&i| match solids[i] {
+                        Solid::Sphere { radius, .. } => radius + ball.radius >= 0.0,
+                        Solid::Plane { .. } => true,
+                    });
+                    if genuine {
+                        *slot = Some(polish(solids, active, frame, ball));
+                    }
+                }
+            }
+            out
+        }
+    }
+}
+
+/// Real roots of A t² + 2B t + C = 0 by the cancellation-free formula; a discriminant
+/// negative by less than 1e-14 of its terms is taken as a double root. Non-finite roots are
+/// dropped.
+fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
+    let mut disc = b * b - a * c;
+    let size = b * b + (a * c).abs();
+    if disc < 0.0 {
+        if disc > -1e-14 * size {
+            disc = 0.0;
+        } else {
+            return [None, None];
+        }
+    }
+    let q = -(b + disc.sqrt().copysign(b));
+    let finite = |t: f64| if t.is_finite() { Some(t) } else { None };
+    if q == 0.0 {
+        // b = 0 and a·c = 0.
+        return if a != 0.0 {
+            [Some(0.0), None]
+        } else {
+            [None, None]
+        };
+    }
+    [finite(q / a), finite(c / q)]
+}
+
+/// One or two Newton steps on the unsquared equations clearance_i(P) − ρ = 0 (active solids)
+/// and m·(P − base) = 0 (face normals); a step is kept only if it lowers the largest
+/// residual.
+fn polish(solids: &[Solid], active: &[usize], frame: &Frame, ball: Ball) -> Ball {
+    let residual = |b: &Ball| -> ([f64; 4], f64) {
+        let mut r = [0.0; 4];
+        let mut k = 0;
+        for &i in active {
+            r[k] = solids[i].clearance(&b.center) - b.radius;
+            k += 1;
+        }
+        for m in &frame.normals[..3 - frame.dim] {
+            r[k] = dot(m, &sub(&b.center, &frame.base));
+            k += 1;
+        }
+        let size = r.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        (r, size)
+    };
+    let mut best = ball;
+    let (mut res, mut size) = residual(&best);
+    for _ in 0..2 {
+        if size == 0.0 {
+            break;
+        }
+        let mut rows = [[0.0; 4]; 4];
+        let mut k = 0;
+        for &i in active {
+            let g = match solids[i] {
+                Solid::Sphere { center, .. } => {
+                    let d = sub(&best.center, &center);
+                    let l = norm(&d);
+                    if !(l > 0.0) {
+                        return best;
+                    }
+                    scale(&d, 1.0 / l)
+                }
+                Solid::Plane { normal, .. } => normal,
+            };
+            rows[k] = [g[0], g[1], g[2], -1.0];
+            k += 1;
+        }
+        for m in &frame.normals[..3 - frame.dim] {
+            rows[k] = [m[0], m[1], m[2], 0.0];
+            k += 1;
+        }
+        let Some(dz) = solve4(rows, res) else {
+            return best;
+        };
+        let next = Ball {
+            center: [
+                best.center[0] - dz[0],
+                best.center[1] - dz[1],
+                best.center[2] - dz[2],
+            ],
+            radius: best.radius - dz[3],
+        };
+        let (r2, s2) = residual(&next);
+        if s2 < size {
+            best = next;
+            res = r2;
+            size = s2;
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+/// Solves three rows in four unknowns by Gaussian elimination with complete pivoting:
+/// every solution is z₀ + t z₁ (z₁ has a 1 in the free column). `None` if the rank is below 3
+/// (a pivot below 1e-13 of the largest entry).
+fn solve3x4(mut a: [[f64; 4]; 3], mut b: [f64; 3]) -> Option<([f64; 4], [f64; 4])> {
+    let scale_ = a
+        .iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |s, x| s.max(x.abs()));
+    if !(scale_ > 0.0) {
+        return None;
+    }
+    let mut col = [0usize, 1, 2, 3];
+    for k in 0..3 {
+        let (mut pi, mut pj, mut best) = (k, k, -1.0);
+        for (i, row) in a.iter().enumerate().skip(k) {
+            for j in k..4 {
+                let v = row[col[j]].abs();
+                if v > best {
+                    best = v;
+                    pi = i;
+                    pj = j;
+                }
+            }
+        }
+        if !(best > 1e-13 * scale_) {
+            return None;
+        }
+        a.swap(k, pi);
+        b.swap(k, pi);
+        col.swap(k, pj);
+        let p = a[k][col[k]];
+        for i in k + 1..3 {
+            let f = a[i][col[k]] / p;
+            if f != 0.0 {
+                for j in k..4 {
+                    a[i][col[j]] -= f * a[k][col[j]];
+                }
+                b[i] -= f * b[k];
+            }
+        }
+    }
+    // Back substitution for the pivot columns with the free column at 0 (z0) and 1 (z1).
+    let free = col[3];
+    let mut z0 = [0.0; 4];
+    let mut z1 = [0.0; 4];
+    z1[free] = 1.0;
+    for k in (0..3).rev() {
+        let mut s0 = b[k];
+        let mut s1 = -a[k][free];
+        for j in k + 1..3 {
+            s0 -= a[k][col[j]] * z0[col[j]];
+            s1 -= a[k][col[j]] * z1[col[j]];
+        }
+        z0[col[k]] = s0 / a[k][col[k]];
+        z1[col[k]] = s1 / a[k][col[k]];
+    }
+    Some((z0, z1))
+}
+
+/// Solves a 4 × 4 system by Gaussian elimination with partial pivoting; `None` if singular
+/// (a pivot below 1e-13 of the largest entry) or if the solution is not finite.
+pub(crate) fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
+    let scale_ = a
+        .iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |s, x| s.max(x.abs()));
+    if !(scale_ > 0.0) {
+        return None;
+    }
+    for k in 0..4 {
+        let pi = (k..4)
+            .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
+            .unwrap_or(k);
+        if !(a[pi][k].abs() > 1e-13 * scale_) {
+            return None;
+        }
+        a.swap(k, pi);
+        b.swap(k, pi);
+        let (top, rest) = a.split_at_mut(k + 1);
+        let pivot_row = &top[k];
+        for (i, row) in rest.iter_mut().enumerate() {
+            let f = row[k] / pivot_row[k];
+            if f != 0.0 {
+                for (x, p) in row.iter_mut().zip(pivot_row).skip(k) {
+                    *x -= f * p;
+                }
+                b[k + 1 + i] -= f * b[k];
+            }
+        }
+    }
+    let mut z = [0.0; 4];
+    for k in (0..4).rev() {
+        let mut s = b[k];
+        for j in k + 1..4 {
+            s -= a[k][j] * z[j];
+        }
+        z[k] = s / a[k][k];
+    }
+    if z.iter().all(|v| v.is_finite()) {
+        Some(z)
+    } else {
+        None
+    }
+}
+
+/// Every subset of `n` items of size `k`, as bit masks (n ≤ 7).
+fn subsets(n: usize, k: usize) -> impl Iterator<Item = u32> {
+    (0u32..(1 << n)).filter(move |m| m.count_ones() as usize == k)
+}
+
+/// Indices of the set bits of `mask`.
+fn members(mask: u32) -> ([usize; 4], usize) {
+    let mut out = [0; 4];
+    let mut n = 0;
+    for i in 0..32 {
+        if mask & (1 << i) != 0 && n < 4 {
+            out[n] = i;
+            n += 1;
+        }
+    }
+    (out, n)
+}
+
+/// The balls tangent to all `solids` (as many as the region's dimension + 1) centred in the
+/// region's span, sorted by radius, with a flag telling whether the centre lies in the region.
+pub(crate) fn tangent_balls(solids: &[Solid], region: &Region) -> [Option<(Ball, bool)>; 2] {
+    let full = (1u32 << region.n_generators()) - 1;
+    let Some(frame) = Frame::new(region, full) else {
+        return [None, None];
+    };
+    if solids.len() != frame.dim + 1 {
+        return [None, None];
+    }
+    let active: Vec<usize> = (0..solids.len()).collect();
+    let [a, b] = equal_clearance(solids, &active, &frame);
+    let mut out = [
+        a.map(|x| (x, frame.contains(&x.center))),
+        b.map(|x| (x, frame.contains(&x.center))),
+    ];
+    if let [Some(p), Some(q)] = out {
+        if q.0.radius < p.0.radius {
+            out = [Some(q), Some(p)];
+        }
+    } else if out[0].is_none() {
+        out = [out[1], None];
+    }
+    out
+}
+
+/// The smallest positive tangent ball whose centre lies in the region, if any.
+pub(crate) fn inscribed_tangent(solids: &[Solid], region: &Region) -> Option<Ball> {
+    tangent_balls(solids, region)
+        .into_iter()
+        .flatten()
+        .find(|(b, inside)| *inside && b.radius > 0.0)
+        .map(|(b, _)| b)
+}
+
+/// The point of the region with the largest clearance, and that clearance (which may be
+/// negative when the solids cover the region). `None` only for a region without a point.
+pub(crate) fn max_clearance(solids: &[Solid], region: &Region) -> Option<Ball> {
+    let n_gen = region.n_generators();
+    let point_bits = (1u32 << region.n_points) - 1;
+    let mut best: Option<Ball> = None;
+    let mut consider = |p: Vec3| {
+        let f = min_clearance(solids, &p);
+        if f.is_finite() && best.is_none_or(|b| f > b.radius) {
+            best = Some(Ball {
+                center: p,
+                radius: f,
+            });
+        }
+    };
+    for mask in 1u32..(1 << n_gen) {
+        if mask & point_bits == 0 {
+            continue;
+        }
+        let Some(frame) = Frame::new(region, mask) else {
+            continue;
+        };
+        if frame.dim == 0 {
+            consider(frame.base);
+            continue;
+        }
+        if solids.len() < frame.dim + 1 {
+            continue;
+        }
+        for act in subsets(solids.len(), frame.dim + 1) {
+            let (idx, n) = members(act);
+            for ball in equal_clearance(solids, &idx[..n], &frame)
+                .into_iter()
+                .flatten()
+            {
+                if frame.contains(&ball.center) {
+                    consider(ball.center);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Centring and scaling of a small problem: points p ↦ (p − origin)/s, lengths ↦ l/s, with s
+/// a power of two.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Normalization {
+    pub(crate) origin: Vec3,
+    pub(crate) scale: f64,
+}
+
+impl Normalization {
+    /// Origin at the mean of the sphere centres; scale the power of two nearest to the
+    /// largest of |c − origin| + r and the planes' distances to the origin (1 if that is 0 or
+    /// not finite).
+    pub(crate) fn of(solids: &[Solid]) -> Self {
+        let mut origin = [0.0; 3];
+        let mut n = 0.0;
+        for s in solids {
+            if let Solid::Sphere { center, .. } = s {
+                origin = add(&origin, center);
+                n += 1.0;
+            }
+        }
+        if n > 0.0 {
+            origin = scale(&origin, 1.0 / n);
+        }
+        let mut size = 0.0f64;
+        for s in solids {
+            let l = match s {
+                Solid::Sphere { center, radius } => norm(&sub(center, &origin)) + radius,
+                Solid::Plane { .. } => s.clearance(&origin).abs(),
+            };
+            size = size.max(l);
+        }
+        let scale = if size > 0.0 && size.is_finite() {
+            2f64.powi(size.log2().round() as i32)
+        } else {
+            1.0
+        };
+        Normalization { origin, scale }
+    }
+
+    pub(crate) fn point(&self, p: &Vec3) -> Vec3 {
+        scale(&sub(p, &self.origin), 1.0 / self.scale)
+    }
+
+    pub(crate) fn solid(&self, s: &Solid) -> Solid {
+        match *s {
+            Solid::Sphere { center, radius } => Solid::Sphere {
+                center: self.point(&center),
+                radius: radius / self.scale,
+            },
+            Solid::Plane { normal, offset } => Solid::Plane {
+                normal,
+                offset: (offset - dot(&normal, &self.origin)) / self.scale,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn sphere(c: Vec3, r: f64) -> Solid {
+        Solid::Sphere {
+            center: c,
+            radius: r,
+        }
+    }
+
+    #[test]
+    fn quadratic_roots_are_cancellation_free() {
+        // t² − 2·1e8 t + 1 = 0: roots 1e8 ± sqrt(1e16 − 1).
+        let [a, b] = quadratic_roots(1.0, -1e8, 1.0);
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert_relative_eq!(a.max(b), 2e8, max_relative = 1e-15);
+        assert_relative_eq!(a.min(b), 5e-9, max_relative = 1e-15);
+        assert_eq!(quadratic_roots(1.0, 0.0, 1.0), [None, None]);
+        // Linear: 2·1·t + 4 = 0.
+        let [a, b] = quadratic_roots(0.0, 1.0, 4.0);
+        assert_eq!(a, None);
+        assert_eq!(b, Some(-2.0));
+    }
+
+    #[test]
+    fn complete_pivoting_handles_a_zero_leading_column() {
+        // x2 = 1, x1 + x3 = 2, x0 + x3 = 0 (x3 free).
+        let rows = [
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0, 1.0],
+        ];
+        let (z0, z1) = solve3x4(rows, [1.0, 2.0, 0.0]).unwrap();
+        for t in [-1.0, 0.0, 2.5] {
+            let z: Vec<f64> = (0..4).map(|i| z0[i] + t * z1[i]).collect();
+            assert_relative_eq!(z[2], 1.0, epsilon = 1e-15);
+            assert_relative_eq!(z[1] + z[3], 2.0, epsilon = 1e-15);
+            assert_relative_eq!(z[0] + z[3], 0.0, epsilon = 1e-15);
+        }
+        assert!(solve3x4([[1.0, 0.0, 0.0, 0.0]; 3], [1.0; 3]).is_none());
+    }
+
+    #[test]
+    fn equal_circles_in_a_triangle() {
+        // Three unit circles at the corners of an equilateral triangle of side 2: the
+        // tangent circle has radius 2/√3 − 1 and is the largest clearance.
+        let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [1.0, 3f64.sqrt(), 0.0]];
+        let solids: Vec<Solid> = p.iter().map(|c| sphere(*c, 1.0)).collect();
+        let region = Region::new(&p, &[]);
+        let t = inscribed_tangent(&solids, &region).unwrap();
+        assert_relative_eq!(t.radius, 2.0 / 3f64.sqrt() - 1.0, max_relative = 1e-15);
+        let m = max_clearance(&solids, &region).unwrap();
+        assert_relative_eq!(m.radius, t.radius, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn a_ball_between_a_sphere_and_three_planes() {
+        // Unit sphere at (3,3,3) in the corner of the octant: the tangent ball touching the
+        // three coordinate planes has its centre at (ρ,ρ,ρ) with √3(3 − ρ) = 1 + ρ.
+        let solids = [
+            sphere([3.0, 3.0, 3.0], 1.0),
+            Solid::Plane {
+                normal: [1.0, 0.0, 0.0],
+                offset: 0.0,
+            },
+            Solid::Plane {
+                normal: [0.0, 1.0, 0.0],
+                offset: 0.0,
+            },
+            Solid::Plane {
+                normal: [0.0, 0.0, 1.0],
+                offset: 0.0,
+            },
+        ];
+        let region = Region::new(
+            &[[3.0, 3.0, 3.0]],
+            &[[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
+        );
+        let s3 = 3f64.sqrt();
+        let expected = (3.0 * s3 - 1.0) / (1.0 + s3);
+        let t = inscribed_tangent(&solids, &region).unwrap();
+        assert_relative_eq!(t.radius, expected, max_relative = 1e-15);
+        assert_relative_eq!(
+            max_clearance(&solids, &region).unwrap().radius,
+            expected,
+            max_relative = 1e-14
+        );
+    }
+}

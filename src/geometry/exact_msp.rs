@@ -1,0 +1,407 @@
+//! MS-P between three spheres, converged (exact profile), and the bracketed root solver that
+//! the wall cross-sections share.
+//!
+//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (spec §4.2,
+//! [`MspTriangle::delta_force`], reused as it is); what changes is the geometry it is fed
+//! (triangle angles by atan2, no NaN for flat triangles), the top of the bracket (an accurate
+//! inscribed circle), the bottom when no pair has a gap (relative, not Yade's absolute 1e-11),
+//! and the root (Brent's method to a bracket of 4ε·r instead of bisection to 1e-6·r_max).
+
+// `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::exact::{facet_inscribed_radius, ExactMsp};
+use std::f64::consts::PI;
+
+use super::msp::{MspBranch, MspTriangle};
+use super::vec3::{cross, dot, norm, sub, Vec3};
+use super::CellVertex;
+
+/// Bottom of the bracket, relative to its top, when no pair of solids has a gap.
+pub(crate) const NO_GAP_FLOOR: f64 = 1.0 / (1u64 << 40) as f64;
+
+/// Angle between two vectors, atan2(|u × v|, u·v): accurate near 0 and π, never NaN for
+/// non-zero vectors (0 if one is zero).
+pub(crate) fn angle_between(u: &Vec3, v: &Vec3) -> f64 {
+    norm(&cross(u, v)).atan2(dot(u, v))
+}
+
+/// The fixed geometry of a three-sphere throat for [`MspTriangle::delta_force`], computed
+/// accurately: edge lengths, angles by [`angle_between`], and the area from the vertex
+/// opposite the longest edge.
+pub(crate) fn accurate_triangle(
+    pa: &Vec3,
+    ra: f64,
+    pb: &Vec3,
+    rb: f64,
+    pc: &Vec3,
+    rc: f64,
+) -> MspTriangle {
+    let (ab, ac, bc) = (sub(pb, pa), sub(pc, pa), sub(pc, pb));
+    let e = [norm(&bc), norm(&ac), norm(&ab)];
+    let ba = sub(pa, pb);
+    let (ca, cb) = (sub(pa, pc), sub(pb, pc));
+    let theta = [
+        angle_between(&ab, &ac),
+        angle_between(&bc, &ba),
+        angle_between(&ca, &cb),
+    ];
+    let longest = (0..3).max_by(|&i, &j| e[i].total_cmp(&e[j])).unwrap_or(0);
+    let twice_area = match longest {
+        0 => norm(&cross(&ab, &ac)),
+        1 => norm(&cross(&bc, &ba)),
+        _ => norm(&cross(&ca, &cb)),
+    };
+    MspTriangle {
+        r: [ra, rb, rc],
+        e,
+        theta,
+        area: 0.5 * twice_area,
+    }
+}
+
+/// Angle opposite side `s` in the triangle with sides (s, u, w), by Kahan's formula
+/// ("Miscalculating area and angles of a needle-like triangle"): accurate to a few ulps for
+/// every shape, where the law of cosines with acos loses up to half the digits near 0 and π.
+/// Clamped like Yade's `computeTriRadian`: 0 if s ≤ |u − w|, π if s ≥ u + w.
+pub(crate) fn stable_angle(s: f64, u: f64, w: f64) -> f64 {
+    let (a, b) = if u >= w { (u, w) } else { (w, u) };
+    let c = s;
+    if c >= a + b {
+        return PI;
+    }
+    if c <= a - b {
+        return 0.0;
+    }
+    let mu = if b >= c { c - (a - b) } else { b - (a - c) };
+    let num = ((a - b) + c) * mu;
+    let den = (a + (b + c)) * ((a - c) + b);
+    2.0 * (num / den).max(0.0).sqrt().atan()
+}
+
+/// (L, S_NW) of Yade's three-sphere force balance at meniscus radius r (spec §4.2), the same
+/// terms as [`MspTriangle::delta_force`] with the angles by [`stable_angle`].
+pub(crate) fn triangle_perimeter_and_area(t: &MspTriangle, r: f64) -> (f64, f64) {
+    let [ra, rb, rc] = t.r;
+    let [e0, e1, e2] = t.e;
+    let rr = [ra + r, rb + r, rc + r];
+    // Meniscus a (B–C): at its centre, at B, at C; b (C–A); c (A–B).
+    let (phi_a, beta_a, gamma_a) = (
+        stable_angle(e0, rr[1], rr[2]),
+        stable_angle(rr[2], e0, rr[1]),
+        stable_angle(rr[1], rr[2], e0),
+    );
+    let (phi_b, alpha_b, gamma_b) = (
+        stable_angle(e1, rr[0], rr[2]),
+        stable_angle(rr[2], e1, rr[0]),
+        stable_angle(rr[0], rr[2], e1),
+    );
+    let (phi_c, alpha_c, beta_c) = (
+        stable_angle(e2, rr[0], rr[1]),
+        stable_angle(rr[1], e2, rr[0]),
+        stable_angle(rr[0], rr[1], e2),
+    );
+    let [t0, t1, t2] = t.theta;
+    let l = (phi_a + phi_b + phi_c) * r
+        + (t0 - alpha_b - alpha_c) * ra
+        + (t1 - beta_c - beta_a) * rb
+        + (t2 - gamma_b - gamma_a) * rc;
+    let r2 = r * r;
+    let sw = |rho1: f64, rho2: f64, phi: f64, x1: f64, ang1: f64, x2: f64, ang2: f64| {
+        0.5 * rho1 * rho2 * phi.sin() - 0.5 * phi * r2 - 0.5 * ang1 * x1 * x1 - 0.5 * ang2 * x2 * x2
+    };
+    let s_w = sw(rr[1], rr[2], phi_a, rb, beta_a, rc, gamma_a)
+        + sw(rr[2], rr[0], phi_b, rc, gamma_b, ra, alpha_b)
+        + sw(rr[0], rr[1], phi_c, ra, alpha_c, rb, beta_c);
+    let s_void = t.area - 0.5 * (t0 * ra * ra + t1 * rb * rb + t2 * rc * rc);
+    (l, s_void - s_w)
+}
+
+/// ΔF(r) = L − S_NW/r of [`triangle_perimeter_and_area`].
+pub(crate) fn triangle_delta_force(t: &MspTriangle, r: f64) -> f64 {
+    let (l, s) = triangle_perimeter_and_area(t, r);
+    l - s / r
+}
+
+/// Half-gap ½(e − r₁ − r₂) of a pair, 0 if they touch or overlap.
+#[inline]
+pub(crate) fn half_gap(e: f64, r1: f64, r2: f64) -> f64 {
+    let g = e - r1 - r2;
+    if g > 0.0 {
+        0.5 * g
+    } else {
+        0.0
+    }
+}
+
+/// Yade's decision tree on the bracket [r_min, r_max] (spec §4.2), with the root converged:
+///
+/// 1. ΔF(r_min) > ΔF(r_max) → r_max (`Rmax`);
+/// 2. ΔF(r_max) < 0 → r_max (`Rmax`);
+/// 3. ΔF(r_min) > 0 → r_min, the largest half-gap (`Gap`): the NW phase passes through the
+///    widest gap between two solids before any meniscus could close the throat, which is the
+///    physically sensible answer and is kept. When no pair has a gap (`gap = false`, r_min is
+///    then the floor [`NO_GAP_FLOOR`]·r_max), this says the model's NW area is not positive at
+///    any admissible radius: the throat is closed, radius 0;
+/// 4. otherwise ΔF changes sign on the bracket: its root by [`brent`] (`Bisect`).
+///
+/// Returns (radius, branch).
+pub(crate) fn decide(
+    delta_force: impl Fn(f64) -> f64,
+    r_min: f64,
+    gap: bool,
+    r_max: f64,
+) -> (f64, MspBranch) {
+    let f_min = delta_force(r_min);
+    let f_max = delta_force(r_max);
+    if f_min > f_max || f_max < 0.0 {
+        (r_max, MspBranch::Rmax)
+    } else if f_min > 0.0 {
+        (if gap { r_min } else { 0.0 }, MspBranch::Gap)
+    } else {
+        (
+            brent(&delta_force, r_min, f_min, r_max, f_max),
+            MspBranch::Bisect,
+        )
+    }
+}
+
+/// Brent's zero finder (Brent 1973, `zero`) on [a, b] with f(a)·f(b) ≤ 0: inverse quadratic
+/// interpolation and secant steps, safeguarded by bisection. It stops when f is exactly 0 or
+/// the bracket is below 4ε|b| (≈ 9e-16 relative), and returns the end with the smaller |f|.
+/// At most 200 evaluations (reached only if f is NaN somewhere).
+pub(crate) fn brent(f: &impl Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+    let (mut a, mut fa, mut b, mut fb) = (a, fa, b, fb);
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if (fb > 0.0) == (fc > 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs();
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return b;
+        }
+        if e.abs() < tol || fa.abs() <= fb.abs() {
+            d = m;
+            e = m;
+        } else {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qa = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
+                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            let s_old = e;
+            e = d;
+            if 2.0 * p < 3.0 * m * q - (tol * q).abs() && p < (0.5 * s_old * q).abs() {
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol {
+            d
+        } else if m > 0.0 {
+            tol
+        } else {
+            -tol
+        };
+        fb = f(b);
+        if fb.is_nan() {
+            return a;
+        }
+    }
+    b
+}
+
+/// |ΔF(r)| / |L(r)|, ∞ for a closed throat (r = 0) or L = 0.
+pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
+    if r > 0.0 && perimeter != 0.0 && delta_force.is_finite() {
+        (delta_force / perimeter).abs()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// MS-P between three spheres, converged (the exact profile's `msp_exact`).
+///
+/// **Force balance** (Yade's, spec §4.2; seed paper §2.2.2 and Fig. 3): in the plane of the
+/// centres, with pendular menisci of radius r between each pair, ΔF(r) = L − S_NW/r where
+/// L = r(φ_a + φ_b + φ_c) + Σ r_X(θ_X − angles of the two menisci at X) is the NW perimeter and
+/// S_NW = S_void − S_W the NW area; the entry radius solves ΔF = 0.
+///
+/// **Bracket.** r_min = the largest half-gap ½(e − r_Y − r_Z) (as Yade); if every pair touches
+/// or overlaps, 2⁻⁴⁰·r_max instead of Yade's absolute 1e-11 (scale free). r_max = the exact
+/// inscribed circle: the circle in the facet plane externally tangent to the three great
+/// circles whose centre lies in the triangle, solved without cancellation; if there is none
+/// (e.g. a nearly flat triangle), the largest circle centred in the triangle overlapping none of
+/// the three discs. If that is ≤ 0 (the discs cover the triangle) the throat is closed:
+/// radius 0, branch `Rmax`, residual ∞.
+///
+/// **Decision tree** as Yade's ([`decide`]); the `Bisect` root is converged by Brent's method to
+/// a bracket of 4ε·r; ΔF is evaluated with accurate angles, so the root is reproducible to
+/// ~1e-15 relative on ordinary throats (checked against 40-digit arithmetic in the tests).
+///
+/// **Extremes** (tests): touching, overlapping and near-touching (gap 1e-12·r) spheres,
+/// radius ratio 1:50 and lengths at 1e-6 and 1e3 are ordinary `Bisect` roots; a pair with a
+/// wide gap gives `Gap`; a flat (collinear) triangle has no inscribed circle inside, so
+/// r_max = the largest half-gap and the answer is that half-gap (the slit's width), finite.
+/// Coincident centres give a finite radius too. No NaN and no panic for finite input.
+pub(crate) fn msp_three_spheres(
+    pa: &Vec3,
+    ra: f64,
+    pb: &Vec3,
+    rb: f64,
+    pc: &Vec3,
+    rc: f64,
+) -> ExactMsp {
+    let tri = accurate_triangle(pa, ra, pb, rb, pc, rc);
+    let vertices = [
+        CellVertex::Sphere {
+            center: *pa,
+            radius: ra,
+        },
+        CellVertex::Sphere {
+            center: *pb,
+            radius: rb,
+        },
+        CellVertex::Sphere {
+            center: *pc,
+            radius: rc,
+        },
+    ];
+    let r_max = facet_inscribed_radius(&vertices);
+    if !(r_max > 0.0) {
+        return ExactMsp {
+            radius: 0.0,
+            branch: MspBranch::Rmax,
+            residual: f64::INFINITY,
+        };
+    }
+    let g = half_gap(tri.e[0], rb, rc)
+        .max(half_gap(tri.e[1], rc, ra))
+        .max(half_gap(tri.e[2], ra, rb));
+    let (r_min, gap) = if g > 0.0 {
+        (g, true)
+    } else {
+        (NO_GAP_FLOOR * r_max, false)
+    };
+    let f = |r: f64| triangle_delta_force(&tri, r);
+    let (radius, branch) = decide(f, r_min, gap, r_max);
+    ExactMsp {
+        radius,
+        branch,
+        residual: residual(
+            f(radius),
+            triangle_perimeter_and_area(&tri, radius).0,
+            radius,
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::msp::msp_yade;
+    use approx::assert_relative_eq;
+
+    fn equilateral(s: f64) -> [Vec3; 3] {
+        [
+            [0.0, 0.0, 0.0],
+            [s, 0.0, 0.0],
+            [s / 2.0, s * 3f64.sqrt() / 2.0, 0.0],
+        ]
+    }
+
+    #[test]
+    fn brent_converges_on_a_polynomial() {
+        let f = |x: f64| (x - 0.3) * (x * x + 1.0);
+        let x = brent(&f, 0.0, f(0.0), 1.0, f(1.0));
+        assert!((x - 0.3).abs() <= 2e-16, "{x}");
+    }
+
+    #[test]
+    fn stable_angle_matches_the_law_of_cosines_and_keeps_small_angles() {
+        for (s, u, w) in [
+            (1.0, 1.0, 1.0),
+            (2.0, 1.5, 1.2),
+            (0.3, 2.0, 1.9),
+            (3.0, 1.0, 2.0),
+        ] {
+            let c: f64 = (u * u + w * w - s * s) / (2.0 * u * w);
+            assert_relative_eq!(
+                stable_angle(s, u, w),
+                c.clamp(-1.0, 1.0).acos(),
+                epsilon = 1e-15
+            );
+        }
+        // Isosceles needle: sides 1, 1 and 2·sin(θ/2) enclose θ exactly.
+        let theta = 1e-9f64;
+        let s = 2.0 * (0.5 * theta).sin();
+        assert_relative_eq!(stable_angle(s, 1.0, 1.0), theta, max_relative = 1e-15);
+        assert_eq!(stable_angle(2.5, 1.0, 1.0), PI);
+        assert_eq!(stable_angle(0.1, 1.0, 2.0), 0.0);
+    }
+
+    #[test]
+    fn delta_force_is_yades_with_better_angles() {
+        // Same model as MspTriangle::delta_force: they agree to rounding on ordinary throats.
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.85, 0.0, 0.0], [1.0, 1.6, 0.1]);
+        let t = accurate_triangle(&a, 1.0, &b, 0.8, &c, 0.9);
+        let yade = MspTriangle::new(&a, 1.0, &b, 0.8, &c, 0.9);
+        for r in [0.03, 0.05, 0.0975, 0.12, 0.16] {
+            let (l, s) = triangle_perimeter_and_area(&t, r);
+            assert_relative_eq!(l - s / r, yade.delta_force(r), epsilon = 1e-13);
+            assert!(l > 0.0 && s > 0.0);
+        }
+    }
+
+    #[test]
+    fn agrees_with_yade_bisection_on_the_spec_table() {
+        for (s, yade) in [
+            (2.0, 0.0883407355561944),
+            (2.1, 0.12200997245362),
+            (1.95, 0.0716532035860042),
+        ] {
+            let [a, b, c] = equilateral(s);
+            let m = msp_three_spheres(&a, 1.0, &b, 1.0, &c, 1.0);
+            assert_eq!(m.branch, MspBranch::Bisect);
+            assert_relative_eq!(m.radius, yade, max_relative = 1e-6);
+            let y = msp_yade(&a, 1.0, &b, 1.0, &c, 1.0).radius;
+            assert_relative_eq!(y, yade, max_relative = 1e-14);
+        }
+    }
+}
