@@ -73,16 +73,19 @@ impl Solid {
 pub(crate) struct Region {
     pub(crate) points: [Vec3; 4],
     pub(crate) n_points: usize,
-    pub(crate) dirs: [Vec3; 3],
+    pub(crate) dirs: [Vec3; 4],
     pub(crate) n_dirs: usize,
 }
 
 impl Region {
+    /// At most four generators in all (a cell); extra ones are ignored.
     pub(crate) fn new(points: &[Vec3], dirs: &[Vec3]) -> Self {
+        let points = &points[..points.len().min(4)];
+        let dirs = &dirs[..dirs.len().min(4 - points.len())];
         let mut r = Region {
             points: [[0.0; 3]; 4],
             n_points: points.len(),
-            dirs: [[0.0; 3]; 3],
+            dirs: [[0.0; 3]; 4],
             n_dirs: dirs.len(),
         };
         r.points[..points.len()].copy_from_slice(points);
@@ -129,6 +132,10 @@ impl Frame {
     /// `None` if the mask holds no point or the generators are (numerically) dependent.
     fn new(region: &Region, mask: u32) -> Option<Frame> {
         let n_gen = region.n_generators();
+        let point_bits = (1u32 << region.n_points) - 1;
+        if mask & point_bits == 0 || mask.count_ones() > 4 {
+            return None;
+        }
         let mut base = None;
         let mut span = [[0.0; 3]; 3];
         let mut span_is_point = [false; 3];
@@ -585,6 +592,7 @@ pub(crate) fn tangent_balls(solids: &[Solid], region: &Region) -> [Option<(Ball,
 }
 
 /// The smallest positive tangent ball whose centre lies in the region, if any.
+#[cfg(test)]
 pub(crate) fn inscribed_tangent(solids: &[Solid], region: &Region) -> Option<Ball> {
     tangent_balls(solids, region)
         .into_iter()

@@ -265,10 +265,11 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
 ///
 /// **Bracket.** r_min = the largest half-gap ½(e − r_Y − r_Z) (as Yade); if every pair touches
 /// or overlaps, 2⁻⁴⁰·r_max instead of Yade's absolute 1e-11 (scale free). r_max = the exact
-/// inscribed circle: the circle in the facet plane externally tangent to the three great
-/// circles whose centre lies in the triangle, solved without cancellation; if there is none
-/// (e.g. a nearly flat triangle), the largest circle centred in the triangle overlapping none of
-/// the three discs. If that is ≤ 0 (the discs cover the triangle) the throat is closed:
+/// inscribed circle: the smallest positive circle in the facet plane externally tangent to the
+/// three great circles, solved without cancellation (the root Yade's formula returns, wherever
+/// its centre lies: outside the triangle on ~12 % of real facets); if there is none (e.g.
+/// strongly overlapping spheres), the largest circle centred in the triangle overlapping none
+/// of the three discs. If that is ≤ 0 (the discs cover the triangle) the throat is closed:
 /// radius 0, branch `Rmax`, residual ∞.
 ///
 /// **Decision tree** as Yade's ([`decide`]); the `Bisect` root is converged by Brent's method to

@@ -45,8 +45,9 @@
 //!
 //! **Bracket and decision tree** as for three spheres ([`super::exact_msp::decide`]): r_min the
 //! largest half-gap (sphere pairs ½(e − r_A − r_B), sphere–wall ½(h − r_s), a corner has none),
-//! r_max the exact inscribed circle of the section (tangent to the discs and wall lines, centre
-//! in the region; else the largest clearance in the region), the root by Brent's method.
+//! r_max the exact inscribed circle of the section (the smallest positive circle tangent to the
+//! discs and wall lines; without one, the largest clearance in the region), the root by
+//! Brent's method.
 //!
 //! **Documented answers:** a facet whose two sphere centres lie on one wall normal (d = 0,
 //! zero cross-section), or whose solids cover the section (r_max ≤ 0), is closed: radius 0,

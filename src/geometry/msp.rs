@@ -40,7 +40,7 @@ pub struct Msp {
 /// Law-of-cosines angle opposite side `a` in the triangle (a, b, c), clamped to [0, π]
 /// (Yade's `computeTriRadian`).
 #[inline]
-pub(crate) fn tri_angle(a: f64, b: f64, c: f64) -> f64 {
+fn tri_angle(a: f64, b: f64, c: f64) -> f64 {
     let cos = ((b * b + c * c - a * a) / (2.0 * b * c)).clamp(-1.0, 1.0);
     cos.acos()
 }
