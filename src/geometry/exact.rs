@@ -302,6 +302,8 @@ pub(crate) mod test_support {
 
 #[cfg(test)]
 mod tests {
+    // Reference values are quoted with the 20 digits the 40-digit script printed.
+    #![allow(clippy::excessive_precision)]
     use super::test_support::{median_max, scaled, sphere, wall, wall_far, Rng};
     use super::*;
     use crate::geometry::body_radius::{body_radius_yade, ScanEnd};

@@ -335,6 +335,8 @@ pub(crate) fn msp_three_spheres(
 
 #[cfg(test)]
 mod tests {
+    // Reference values are quoted with the 20 digits the 40-digit script printed.
+    #![allow(clippy::excessive_precision)]
     use super::*;
     use crate::geometry::msp::msp_yade;
     use approx::assert_relative_eq;
@@ -392,17 +394,284 @@ mod tests {
 
     #[test]
     fn agrees_with_yade_bisection_on_the_spec_table() {
-        for (s, yade) in [
-            (2.0, 0.0883407355561944),
-            (2.1, 0.12200997245362),
-            (1.95, 0.0716532035860042),
+        // Spec §4.2 table (Yade 2023.02a getMSPRcByPosRadius), and the converged roots of the
+        // same force balance to 20 digits (tests/data/exact_kernels_reference.py, 40-digit
+        // arithmetic). Yade's bisection stops at 1e-6·r_max: 8e-7 relative away.
+        for (s, yade, converged) in [
+            (2.0, 0.0883407355561944, 0.088340807343996238475),
+            (2.1, 0.12200997245362, 0.12200992647087083507),
+            (1.95, 0.0716532035860042, 0.071653241492817222696),
         ] {
             let [a, b, c] = equilateral(s);
             let m = msp_three_spheres(&a, 1.0, &b, 1.0, &c, 1.0);
             assert_eq!(m.branch, MspBranch::Bisect);
             assert_relative_eq!(m.radius, yade, max_relative = 1e-6);
+            assert_relative_eq!(m.radius, converged, max_relative = 4e-15);
+            assert!(m.residual < 4e-15, "{m:?}");
             let y = msp_yade(&a, 1.0, &b, 1.0, &c, 1.0).radius;
             assert_relative_eq!(y, yade, max_relative = 1e-14);
+        }
+    }
+
+    /// (name, centres, radii, converged root, relative accuracy asserted).
+    type ReferenceThroat = (&'static str, [Vec3; 3], [f64; 3], f64, f64);
+
+    /// Three-sphere throats: (name, centres, radii, converged root to 20 digits, relative
+    /// accuracy asserted). The 1:50 root is limited by cancellation between the big grain's
+    /// sectors and the triangle areas (~50² r² terms for an area ~r²): 4e-14.
+    fn reference_throats() -> Vec<ReferenceThroat> {
+        let t = 1.0f64 / 51.0;
+        let ct = (1.0 - t * t).sqrt();
+        vec![
+            (
+                "scalene",
+                [[0.0, 0.0, 0.0], [1.85, 0.0, 0.0], [1.0, 1.6, 0.1]],
+                [1.0, 0.8, 0.9],
+                0.097508656264191829487,
+                4e-15,
+            ),
+            (
+                "radius ratio 1:50, touching",
+                [
+                    [0.0, 0.0, 0.0],
+                    [51.0 * ct, 1.0, 0.0],
+                    [51.0 * ct, -1.0, 0.0],
+                ],
+                [50.0, 1.0, 1.0],
+                0.14132624855142846685,
+                1e-13,
+            ),
+            (
+                "near-touching, gaps 2e-12",
+                equilateral(2.0 + 2e-12),
+                [1.0, 1.0, 1.0],
+                0.088340807344665718679,
+                4e-15,
+            ),
+        ]
+    }
+
+    #[test]
+    fn reference_throats_to_the_last_digits() {
+        for (name, p, r, expected, tol) in reference_throats() {
+            let m = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            assert_eq!(m.branch, MspBranch::Bisect, "{name}");
+            assert_relative_eq!(m.radius, expected, max_relative = tol);
+            let y = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            assert_eq!(y.branch, MspBranch::Bisect, "{name}");
+            assert_relative_eq!(m.radius, y.radius, max_relative = 2e-6);
+        }
+        // Near-touching tends to touching: the root moves by ~ the gap.
+        let touching = msp_three_spheres(
+            &equilateral(2.0)[0],
+            1.0,
+            &equilateral(2.0)[1],
+            1.0,
+            &equilateral(2.0)[2],
+            1.0,
+        );
+        assert_relative_eq!(
+            touching.radius,
+            0.088340807343996238475,
+            max_relative = 4e-15
+        );
+    }
+
+    #[test]
+    fn exact_inscribed_circle() {
+        let v = |p: Vec3, r: f64| CellVertex::Sphere {
+            center: p,
+            radius: r,
+        };
+        for (s, expected) in [
+            (2.0, 2.0 / 3f64.sqrt() - 1.0),
+            (1.95, 0.12583302491977019906),
+        ] {
+            let [a, b, c] = equilateral(s);
+            let r = facet_inscribed_radius(&[v(a, 1.0), v(b, 1.0), v(c, 1.0)]);
+            assert_relative_eq!(r, expected, max_relative = 2e-15);
+        }
+        let r = facet_inscribed_radius(&[
+            v([0.0, 0.0, 0.0], 1.0),
+            v([1.85, 0.0, 0.0], 0.8),
+            v([1.0, 1.6, 0.1], 0.9),
+        ]);
+        assert_relative_eq!(r, 0.16973267411110814801, max_relative = 2e-15);
+    }
+
+    const PERMUTATIONS: [[usize; 3]; 6] = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+
+    #[test]
+    fn permutation_and_scale_invariant() {
+        for (name, p, r, _, tol) in reference_throats() {
+            let m0 = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            for q in PERMUTATIONS {
+                let m = msp_three_spheres(&p[q[0]], r[q[0]], &p[q[1]], r[q[1]], &p[q[2]], r[q[2]]);
+                assert_eq!(m.branch, m0.branch, "{name}");
+                assert_relative_eq!(m.radius, m0.radius, max_relative = tol.max(1e-14));
+            }
+            for s in [1e-6, 2.5e-3, 10.0, 1e3] {
+                let ps: Vec<Vec3> = p.iter().map(|x| [x[0] * s, x[1] * s, x[2] * s]).collect();
+                let m = msp_three_spheres(&ps[0], r[0] * s, &ps[1], r[1] * s, &ps[2], r[2] * s);
+                assert_eq!(m.branch, m0.branch, "{name} × {s}");
+                assert_relative_eq!(m.radius / s, m0.radius, max_relative = 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn extremes_are_finite_and_documented() {
+        // A pair with a wide gap: Yade's Gap branch, the half-gap (spec §4.2: 0.15).
+        let [a, _, c] = equilateral(2.0);
+        let m = msp_three_spheres(&a, 1.0, &[2.3, 0.0, 0.0], 1.0, &c, 1.0);
+        assert_eq!(m.branch, MspBranch::Gap);
+        assert_relative_eq!(m.radius, 0.15, max_relative = 1e-14);
+        // Collinear centres, a small sphere between two unit ones (gaps 0.2 to each): the
+        // section degenerates and the force balance means nothing; the answer must only be
+        // finite. Exactly collinear there is no circle in the plane: r_max = the largest
+        // clearance on the segment (0.1), below Yade's r_min = 0.5 (the A–B half-gap, which
+        // the small sphere covers), and the tree answers Gap, 0.5 (as Yade). At 1e-9 off the
+        // line a far tangent circle exists and the tree answers Rmax with it.
+        for (y, branch) in [(0.0, MspBranch::Gap), (1e-9, MspBranch::Rmax)] {
+            let m = msp_three_spheres(
+                &[0.0, 0.0, 0.0],
+                1.0,
+                &[3.0, 0.0, 0.0],
+                1.0,
+                &[1.5, y, 0.0],
+                0.3,
+            );
+            assert_eq!(m.branch, branch, "{y}");
+            assert!(
+                m.radius.is_finite() && m.radius > 0.0 && m.residual.is_finite(),
+                "{m:?}"
+            );
+            let yade = msp_yade(
+                &[0.0, 0.0, 0.0],
+                1.0,
+                &[3.0, 0.0, 0.0],
+                1.0,
+                &[1.5, y, 0.0],
+                0.3,
+            );
+            assert!(yade.radius.is_finite());
+        }
+        // A nearly flat triangle of unit spheres with gaps: an ordinary root.
+        let m = msp_three_spheres(
+            &[0.0, 0.0, 0.0],
+            1.0,
+            &[2.05, 0.0, 0.0],
+            1.0,
+            &[1.025, 0.3, 0.0],
+            0.2,
+        );
+        assert!(m.radius.is_finite() && m.radius > 0.0, "{m:?}");
+        // Spheres covering the whole triangle: closed throat.
+        let [a, b, c] = equilateral(1.2);
+        let m = msp_three_spheres(&a, 1.0, &b, 1.0, &c, 1.0);
+        assert_eq!((m.radius, m.branch), (0.0, MspBranch::Rmax));
+        assert_eq!(m.residual, f64::INFINITY);
+        // Coincident centres and zero radii: finite.
+        for (p, r) in [
+            ([[0.0; 3]; 3], [1.0, 1.0, 1.0]),
+            (
+                [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                [0.0; 3],
+            ),
+            (
+                [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                [0.3, 0.2, 0.3],
+            ),
+        ] {
+            let m = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            assert!(
+                m.radius.is_finite() && m.radius >= 0.0,
+                "{p:?} {r:?}: {m:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn random_throats_against_yade() {
+        // Yade's branch is kept; on the Bisect branch Yade is within its tolerance
+        // 1e-6·r_max of the converged root; on the others both return the same radius.
+        let mut rng = crate::geometry::exact::test_support::Rng(3);
+        let (mut rel, mut branches, mut closed, mut no_circle) = (Vec::new(), [0usize; 3], 0, 0);
+        for _ in 0..3000 {
+            // Three spheres at distances (rᵢ + rⱼ)(1 + u), u ∈ [−0.03, 0.3]: touching,
+            // slightly overlapping or apart, as in a packing.
+            let r: Vec<f64> = (0..3).map(|_| rng.range(0.3, 1.0)).collect();
+            let mut d = |i: usize, j: usize| (r[i] + r[j]) * (1.0 + rng.range(-0.03, 0.3));
+            let (ab, ac, bc) = (d(0, 1), d(0, 2), d(1, 2));
+            let cx = (ab * ab + ac * ac - bc * bc) / (2.0 * ab);
+            if cx.abs() >= ac {
+                continue;
+            }
+            let (y, z) = (rng.range(0.1, 1.0), rng.range(-1.0, 1.0));
+            let w = (ac * ac - cx * cx).sqrt() / (y * y + z * z).sqrt();
+            let p = [[0.0, 0.0, 0.0], [ab, 0.0, 0.0], [cx, y * w, z * w]];
+            let m = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            let y = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            assert!(m.radius.is_finite() && m.radius >= 0.0);
+            let r_max = crate::geometry::inscribed_circle::inscribed_radius_for_msp(
+                &p[0], r[0], &p[1], r[1], &p[2], r[2],
+            );
+            if m.radius == 0.0 {
+                // Closed: the three discs cover the triangle (no tangent circle, no point
+                // outside them). Yade has no positive inscribed circle either (r_max = 1e-10)
+                // and mostly answers with a half-gap that the third sphere covers.
+                assert!(r_max == 1e-10 || r_max.is_nan(), "{p:?} {r:?}: {r_max}");
+                closed += 1;
+                continue;
+            }
+            if r_max == 1e-10 || r_max.is_nan() {
+                // No positive tangent circle: Yade's r_max is 1e-10 or NaN (a negative
+                // discriminant), ours the largest clearance in the triangle; the trees differ.
+                no_circle += 1;
+                continue;
+            }
+            assert_eq!(m.branch, y.branch, "{p:?} {r:?}");
+            branches[m.branch as usize] += 1;
+            if m.branch == MspBranch::Bisect {
+                assert!(
+                    (m.radius - y.radius).abs() <= 1.01e-6 * r_max,
+                    "{m:?} {y:?}"
+                );
+                assert!(m.residual < 1e-11, "{m:?}");
+                rel.push((m.radius - y.radius).abs() / m.radius);
+            } else {
+                assert_relative_eq!(m.radius, y.radius, max_relative = 1e-9);
+            }
+        }
+        rel.sort_by(f64::total_cmp);
+        eprintln!(
+            "MS-P, random throats: branches (Rmax, Gap, Bisect) {branches:?}, closed {closed}, \
+             no tangent circle {no_circle}; \
+             bisect |exact − yade|/r median {:.2e} max {:.2e}",
+            rel[rel.len() / 2],
+            rel[rel.len() - 1]
+        );
+        assert!(branches[2] > 100, "{branches:?}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        #[test]
+        fn never_nan(
+            c in proptest::collection::vec(-2.0f64..2.0, 9),
+            r in proptest::collection::vec(0.0f64..1.5, 3),
+        ) {
+            let p = |i: usize| [c[3 * i], c[3 * i + 1], c[3 * i + 2]];
+            let m = msp_three_spheres(&p(0), r[0], &p(1), r[1], &p(2), r[2]);
+            proptest::prop_assert!(m.radius.is_finite() && m.radius >= 0.0, "{:?}", m);
+            proptest::prop_assert!(m.residual >= 0.0, "{:?}", m);
         }
     }
 }

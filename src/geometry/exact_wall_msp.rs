@@ -41,7 +41,13 @@
 //! Each term is the three-sphere term with the third sphere's radius taken to ∞ (the arc of a
 //! huge circle becomes the wall segment, its sector minus the triangle the trapezoid), so a
 //! wall replaced by a sphere of radius R in [`super::exact::msp_exact`] converges to this
-//! result as 1/R (tested).
+//! result as 1/R (tested: the difference is 1.44e-3/R for the reference facet).
+//!
+//! A flaw shared with Yade's sphere-pair term, kept for consistency: just above a pair's
+//! half-gap the meniscus circle reaches across the line of centres (across the perpendicular
+//! to the wall, w < r) and its whole sector is subtracted, including the circular segment
+//! beyond that line, so S_W is too small by r²·acos(w/r) − w·√(r² − w²) there (checked against
+//! a grid count of the true region in the tests).
 //!
 //! **Bracket and decision tree** as for three spheres ([`super::exact_msp::decide`]): r_min the
 //! largest half-gap (sphere pairs ½(e − r_A − r_B), sphere–wall ½(h − r_s), a corner has none),
@@ -278,5 +284,349 @@ pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
             )
         }
         _ => CLOSED,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Reference values are quoted with the 20 digits the 40-digit script printed.
+    #![allow(clippy::excessive_precision)]
+    use super::*;
+    use crate::geometry::exact::msp_exact;
+    use crate::geometry::exact::test_support::{scaled, sphere, wall, wall_far, Rng};
+    use crate::geometry::exact_msp::{accurate_triangle, triangle_perimeter_and_area};
+    use crate::geometry::Vec3;
+    use approx::assert_relative_eq;
+
+    /// (name, facet, converged root to 20 digits by tests/data/exact_kernels_reference.py).
+    fn reference_facets() -> Vec<(&'static str, [CellVertex; 3], f64)> {
+        vec![
+            (
+                "one wall, one sphere touching it",
+                [
+                    sphere([0.5, 0.6, 0.5], 0.5),
+                    wall(2, 1.0, 0.0),
+                    sphere([1.55, 0.62, 0.65], 0.55),
+                ],
+                0.088666143078635579997,
+            ),
+            (
+                "one wall, two touching spheres touching it",
+                [
+                    sphere([0.5, 0.5, 0.5], 0.5),
+                    sphere([1.5, 0.5, 0.5], 0.5),
+                    wall(2, 1.0, 0.0),
+                ],
+                0.071737533457702174717,
+            ),
+            (
+                "two walls, sphere in the corner",
+                [
+                    wall(0, 1.0, 0.0),
+                    sphere([0.5, 0.5, 0.7], 0.5),
+                    wall(1, 1.0, 0.0),
+                ],
+                0.050075677834468089167,
+            ),
+            (
+                "two walls, gaps 0.1 and 0.05",
+                [
+                    wall(0, 1.0, 0.0),
+                    sphere([0.6, 0.55, 0.7], 0.5),
+                    wall(1, 1.0, 0.0),
+                ],
+                0.076578209579924100121,
+            ),
+        ]
+    }
+
+    #[test]
+    fn reference_facets_to_the_last_digits() {
+        for (name, f, expected) in reference_facets() {
+            let m = msp_with_walls(&f);
+            assert_eq!(m.branch, MspBranch::Bisect, "{name}");
+            assert_relative_eq!(m.radius, expected, max_relative = 4e-15);
+            assert!(m.residual < 1e-15, "{name}: {m:?}");
+        }
+    }
+
+    #[test]
+    fn a_huge_sphere_tends_to_the_plane_as_one_over_r() {
+        // Replace the wall by a sphere of radius R tangent to it below the middle of the two
+        // feet: the three-sphere MS-P converges to the plane result, the difference ∝ 1/R
+        // (×1.44e-3 here, measured from 1e2 to 1e5; above 1e6 the three-sphere evaluation
+        // loses the digits to cancellation between R² sectors and the triangle).
+        let (a, ra, b, rb) = ([0.5, 0.6, 0.5], 0.5, [1.55, 0.62, 0.65], 0.55);
+        let plane = msp_with_walls(&[sphere(a, ra), wall(2, 1.0, 0.0), sphere(b, rb)]).radius;
+        let diff = |big: f64| {
+            let c = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), -big];
+            msp_exact(&a, ra, &b, rb, &c, big).radius - plane
+        };
+        let d: Vec<f64> = [1e2, 1e3, 1e4, 1e5].iter().map(|&r| diff(r)).collect();
+        for k in 0..3 {
+            assert_relative_eq!(d[k] / d[k + 1], 10.0, max_relative = 0.01);
+        }
+        assert!(d[3].abs() < 2e-7 * plane, "{d:?}");
+        // L and S_NW themselves, at several meniscus radii.
+        let c = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), -1e5];
+        let t = accurate_triangle(&a, ra, &b, rb, &c, 1e5);
+        let ab = sub(&b, &a);
+        let s = OneWallSection::new(ra, a[2], rb, b[2], ab[0].hypot(ab[1]));
+        for r in [0.03, 0.06, 0.0887, 0.12] {
+            let (l3, s3) = triangle_perimeter_and_area(&t, r);
+            let (l, sn) = s.perimeter_and_area(r);
+            assert_relative_eq!(l, l3, max_relative = 1e-4);
+            assert_relative_eq!(sn, s3, max_relative = 1e-4);
+        }
+    }
+
+    /// The W area of a section by counting grid points: a point of the region is W when it is
+    /// outside the solids and inside one of the menisci's W regions, each built from its
+    /// definition (trapezoid or triangle minus discs, corner square minus the corner disc).
+    fn counted_nw_area(s: &TwoWallSection, r: f64, n: usize) -> f64 {
+        // Corner at the origin, wall P: y = 0, wall Q: x = 0; the centre at (b, a).
+        let (cx, cy) = (s.b, s.a);
+        let inside =
+            |x: f64, y: f64, px: f64, py: f64, q: f64| (x - px).powi(2) + (y - py).powi(2) < q * q;
+        let (wp, _, _, _) = sphere_wall_meniscus(s.a, s.rs, r);
+        let (wq, _, _, _) = sphere_wall_meniscus(s.b, s.rs, r);
+        // Meniscus with wall P: centre (cx − wp, r), trapezoid x ∈ [cx − wp, cx], y below the
+        // segment from the meniscus centre to the sphere centre.
+        let (mpx, mpy) = (cx - wp, r);
+        let (mqx, mqy) = (r, cy - wq);
+        let below = |x: f64, y: f64, x0: f64, y0: f64, x1: f64, y1: f64| {
+            // (x, y) on the side of the line (x0,y0)→(x1,y1) that contains the wall side.
+            (x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)
+        };
+        let mut count = 0usize;
+        let h = 1.0 / n as f64;
+        for i in 0..n {
+            for j in 0..n {
+                let x = (i as f64 + 0.5) * h * cx;
+                let y = (j as f64 + 0.5) * h * cy;
+                if inside(x, y, cx, cy, s.rs) {
+                    continue;
+                }
+                let w_p = x >= mpx
+                    && y <= cy
+                    && below(x, y, mpx, mpy, cx, cy) <= 0.0
+                    && !inside(x, y, mpx, mpy, r);
+                let w_q = y >= mqy
+                    && x <= cx
+                    && below(x, y, mqx, mqy, cx, cy) >= 0.0
+                    && !inside(x, y, mqx, mqy, r);
+                let w_c = x <= r && y <= r && !inside(x, y, r, r, r);
+                if !(w_p || w_q || w_c) {
+                    count += 1;
+                }
+            }
+        }
+        count as f64 * h * h * cx * cy
+    }
+
+    #[test]
+    fn two_wall_area_matches_a_grid_count() {
+        // At radii within the bracket (r ≥ every half-gap, so every meniscus exists).
+        // When a meniscus circle reaches across the perpendicular from the sphere centre to
+        // its wall (offset w < r, just above that pair's half-gap), the model subtracts its
+        // whole sector, including the circular segment beyond the perpendicular: Yade's
+        // sphere-pair term does the same across the line of centres, and the wall term is its
+        // limit (previous test), so the model keeps it. The count sees the true region, so
+        // the model’s NW area exceeds it by the segment r²·acos(w/r) − w·√(r² − w²).
+        let segment = |h: f64, rs: f64, r: f64| {
+            let (w, _, _, _) = sphere_wall_meniscus(h, rs, r);
+            if w < r {
+                r * r * (w / r).acos() - w * (r * r - w * w).sqrt()
+            } else {
+                0.0
+            }
+        };
+        for (s, r, crosses) in [
+            (
+                TwoWallSection {
+                    rs: 0.5,
+                    a: 0.6,
+                    b: 0.55,
+                },
+                0.0766,
+                false,
+            ),
+            (
+                TwoWallSection {
+                    rs: 0.5,
+                    a: 0.5,
+                    b: 0.5,
+                },
+                0.05,
+                false,
+            ),
+            (
+                TwoWallSection {
+                    rs: 0.4,
+                    a: 0.7,
+                    b: 0.5,
+                },
+                0.16,
+                true,
+            ),
+        ] {
+            let (_, s_nw) = s.perimeter_and_area(r);
+            let counted = counted_nw_area(&s, r, 1500);
+            let seg = segment(s.a, s.rs, r) + segment(s.b, s.rs, r);
+            assert_eq!(seg > 0.0, crosses);
+            assert_relative_eq!(s_nw, counted + seg, max_relative = 1e-3);
+        }
+    }
+
+    #[test]
+    fn invariant_under_vertex_order_mirror_and_scale() {
+        for (name, f, _) in reference_facets() {
+            let m0 = msp_with_walls(&f);
+            for q in [[0, 2, 1], [1, 0, 2], [2, 1, 0], [1, 2, 0]] {
+                let m = msp_with_walls(&[f[q[0]], f[q[1]], f[q[2]]]);
+                assert_relative_eq!(m.radius, m0.radius, max_relative = 1e-14);
+            }
+            for s in [1e-6, 3e-2, 1e3] {
+                let g = [scaled(&f[0], s), scaled(&f[1], s), scaled(&f[2], s)];
+                assert_relative_eq!(
+                    msp_with_walls(&g).radius / s,
+                    m0.radius,
+                    max_relative = 1e-12
+                );
+            }
+            // Mirror x → 2 − x: xmin at 0 becomes xmax at 2 (inward −1).
+            let mirror = |v: &CellVertex| match *v {
+                CellVertex::Sphere { center, radius } => {
+                    sphere([2.0 - center[0], center[1], center[2]], radius)
+                }
+                CellVertex::Wall(w) if w.axis == 0 => wall(0, -w.inward, 2.0 - w.plane),
+                w => w,
+            };
+            let g = [mirror(&f[0]), mirror(&f[1]), mirror(&f[2])];
+            assert_relative_eq!(msp_with_walls(&g).radius, m0.radius, max_relative = 1e-14);
+            let _ = name;
+        }
+    }
+
+    #[test]
+    fn documented_answers() {
+        // No wall: the three-sphere MS-P.
+        let f = [
+            sphere([0.0, 0.0, 0.0], 1.0),
+            sphere([2.0, 0.0, 0.0], 1.0),
+            sphere([1.0, 3f64.sqrt(), 0.0], 1.0),
+        ];
+        assert_eq!(
+            msp_with_walls(&f),
+            msp_exact(&f[0].point(), 1.0, &f[1].point(), 1.0, &f[2].point(), 1.0)
+        );
+        // Three walls, and two spheres on one wall normal: closed.
+        assert_eq!(
+            msp_with_walls(&[wall(0, 1.0, 0.0), wall(1, 1.0, 0.0), wall(2, 1.0, 0.0)]),
+            CLOSED
+        );
+        let f = [
+            sphere([0.5, 0.5, 0.5], 0.5),
+            sphere([0.5, 0.5, 1.6], 0.5),
+            wall(2, 1.0, 0.0),
+        ];
+        assert_eq!(msp_with_walls(&f), CLOSED);
+        // Opposite walls: Yade's |inscribed radius| with the huge spheres, finite.
+        let f = [
+            wall_far(0, 1.0, 0.0, [1.0; 3], 1e5),
+            sphere([0.7, 1.0, 1.0], 0.5),
+            wall_far(0, -1.0, 2.0, [1.0; 3], 1e5),
+        ];
+        let m = msp_with_walls(&f);
+        assert!(m.radius.is_finite() && m.branch == MspBranch::Rmax, "{m:?}");
+        // A sphere far from the wall: the sphere–wall gap is the largest, NW passes it.
+        let f = [
+            sphere([0.5, 0.5, 3.0], 0.5),
+            sphere([1.5, 0.5, 3.0], 0.5),
+            wall(2, 1.0, 0.0),
+        ];
+        let m = msp_with_walls(&f);
+        assert_eq!(m.branch, MspBranch::Gap);
+        assert_relative_eq!(m.radius, 1.25, max_relative = 1e-15);
+    }
+
+    #[test]
+    fn random_wall_facets_are_finite_and_below_the_inscribed_circle() {
+        // Spheres near a wall or in a corner, as in a packing: the MS-P radius is a Bisect
+        // root or a gap, never above Yade's inscribed circle with the huge spheres (it is
+        // the bracket top, up to the ~1e-5 difference between huge spheres and planes).
+        let mut rng = Rng(5);
+        let mut ratio = Vec::new();
+        for k in 0..2000 {
+            let far = 1e5;
+            let mid = [1.0; 3];
+            let (ra, rb) = (rng.range(0.3, 0.6), rng.range(0.3, 0.6));
+            let facet = if k % 2 == 0 {
+                let a = [
+                    rng.range(0.0, 2.0),
+                    rng.range(0.0, 2.0),
+                    ra + rng.range(0.0, 0.1),
+                ];
+                let ang = rng.range(0.0, std::f64::consts::TAU);
+                let d = (ra + rb) * (1.0 + rng.range(0.0, 0.2));
+                let b = [
+                    a[0] + d * ang.cos(),
+                    a[1] + d * ang.sin(),
+                    rb + rng.range(0.0, 0.3),
+                ];
+                [
+                    sphere(a, ra),
+                    sphere(b, rb),
+                    wall_far(2, 1.0, 0.0, mid, far),
+                ]
+            } else {
+                let a = [ra + rng.range(0.0, 0.1), ra + rng.range(0.0, 0.1), 1.0];
+                [
+                    wall_far(0, 1.0, 0.0, mid, far),
+                    sphere(a, ra),
+                    wall_far(1, 1.0, 0.0, mid, far),
+                ]
+            };
+            let m = msp_with_walls(&facet);
+            assert!(m.radius.is_finite() && m.radius > 0.0, "{facet:?}: {m:?}");
+            let p: Vec<Vec3> = facet.iter().map(|v| v.point()).collect();
+            let q: Vec<f64> = facet.iter().map(|v| v.radius()).collect();
+            let yade = inscribed_radius_yade(&p[0], q[0], &p[1], q[1], &p[2], q[2]).abs();
+            assert!(
+                m.radius <= yade * (1.0 + 1e-3),
+                "{facet:?}: {m:?} vs {yade}"
+            );
+            if m.branch == MspBranch::Bisect {
+                assert!(m.residual < 1e-13, "{m:?}");
+            }
+            ratio.push(m.radius / yade);
+        }
+        ratio.sort_by(f64::total_cmp);
+        eprintln!(
+            "wall facets: MS-P (planes) / Yade inscribed (huge spheres): min {:.3} median {:.3} max {:.3}",
+            ratio[0],
+            ratio[ratio.len() / 2],
+            ratio[ratio.len() - 1]
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        #[test]
+        fn never_nan(
+            c in proptest::collection::vec(-1.0f64..3.0, 6),
+            r in proptest::collection::vec(0.0f64..1.0, 2),
+            axes in proptest::collection::vec(0usize..3, 2),
+            two in proptest::bool::ANY,
+        ) {
+            let f = if two {
+                [wall(axes[0], 1.0, 0.0), sphere([c[0], c[1], c[2]], r[0]), wall(axes[1], -1.0, 2.0)]
+            } else {
+                [sphere([c[0], c[1], c[2]], r[0]), wall(axes[0], 1.0, 0.0), sphere([c[3], c[4], c[5]], r[1])]
+            };
+            let m = msp_with_walls(&f);
+            proptest::prop_assert!(m.radius.is_finite() && m.radius >= 0.0, "{:?}", m);
+            proptest::prop_assert!(m.residual >= 0.0);
+        }
     }
 }
