@@ -242,7 +242,12 @@ impl Frame {
 
 /// The points of the span of `frame` where the solids `active` (dim + 1 of them) have equal
 /// clearance ρ, as (P, ρ); at most two, each polished by a Newton step.
-fn equal_clearance(solids: &[Solid], active: &[usize], frame: &Frame) -> [Option<Ball>; 2] {
+fn equal_clearance(
+    solids: &[Solid],
+    active: &[usize],
+    frame: &Frame,
+    polished: bool,
+) -> [Option<Ball>; 2] {
     debug_assert_eq!(active.len(), frame.dim + 1);
     let sphere0 = active
         .iter()
@@ -339,7 +344,11 @@ fn equal_clearance(solids: &[Solid], active: &[usize], frame: &Frame) -> [Option
                         Solid::Plane { .. } => true,
                     });
                     if genuine {
-                        *slot = Some(polish(solids, active, frame, ball));
+                        *slot = Some(if polished {
+                            polish(solids, active, frame, ball)
+                        } else {
+                            ball
+                        });
                     }
                 }
             }
@@ -576,7 +585,7 @@ pub(crate) fn tangent_balls(solids: &[Solid], region: &Region) -> [Option<(Ball,
         return [None, None];
     }
     let active: Vec<usize> = (0..solids.len()).collect();
-    let [a, b] = equal_clearance(solids, &active, &frame);
+    let [a, b] = equal_clearance(solids, &active, &frame, true);
     let mut out = [
         a.map(|x| (x, frame.contains(&x.center))),
         b.map(|x| (x, frame.contains(&x.center))),
@@ -603,46 +612,113 @@ pub(crate) fn inscribed_tangent(solids: &[Solid], region: &Region) -> Option<Bal
 
 /// The point of the region with the largest clearance, and that clearance (which may be
 /// negative when the solids cover the region). `None` only for a region without a point.
+///
+/// Candidates are enumerated face by face, highest dimension first, without the Newton
+/// polish; the best one is polished at the end. An edge is skipped when the largest clearance
+/// its two generators' solids allow on it (their half-gap: ½(e − r₁ − r₂) between two centres,
+/// ½(h − r) along a wall normal) does not beat the best candidate so far. The generators map to
+/// the solids in order: the k-th point is the k-th sphere, the j-th direction the j-th plane.
 pub(crate) fn max_clearance(solids: &[Solid], region: &Region) -> Option<Ball> {
     let n_gen = region.n_generators();
     let point_bits = (1u32 << region.n_points) - 1;
-    let mut best: Option<Ball> = None;
-    let mut consider = |p: Vec3| {
-        let f = min_clearance(solids, &p);
-        if f.is_finite() && best.is_none_or(|b| f > b.radius) {
-            best = Some(Ball {
-                center: p,
-                radius: f,
-            });
+    let spheres: Vec<usize> = (0..solids.len())
+        .filter(|&i| matches!(solids[i], Solid::Sphere { .. }))
+        .collect();
+    let planes: Vec<usize> = (0..solids.len())
+        .filter(|&i| matches!(solids[i], Solid::Plane { .. }))
+        .collect();
+    let solid_of_generator = |g: usize| -> Option<usize> {
+        if g < region.n_points {
+            spheres.get(g).copied()
+        } else {
+            planes.get(g - region.n_points).copied()
         }
     };
-    for mask in 1u32..(1 << n_gen) {
-        if mask & point_bits == 0 {
-            continue;
-        }
+    // (clearance, centre, mask, active set) of the best candidate.
+    let mut best: Option<(f64, Vec3, u32, u32)> = None;
+    let mut masks: Vec<u32> = (1u32..(1 << n_gen))
+        .filter(|m| m & point_bits != 0)
+        .collect();
+    masks.sort_by_key(|m| std::cmp::Reverse(m.count_ones()));
+    for mask in masks {
         let Some(frame) = Frame::new(region, mask) else {
             continue;
         };
+        let mut consider = |p: Vec3, act: u32, best: &mut Option<(f64, Vec3, u32, u32)>| {
+            let f = min_clearance(solids, &p);
+            if f.is_finite() && best.is_none_or(|b| f > b.0) {
+                *best = Some((f, p, mask, act));
+            }
+        };
         if frame.dim == 0 {
-            consider(frame.base);
+            consider(frame.base, 0, &mut best);
             continue;
         }
         if solids.len() < frame.dim + 1 {
             continue;
         }
+        if frame.dim == 1 {
+            let (g, _) = members(mask);
+            if let (Some(s1), Some(s2), Some(b)) =
+                (solid_of_generator(g[0]), solid_of_generator(g[1]), best)
+            {
+                let bound = match (solids[s1], solids[s2]) {
+                    (
+                        Solid::Sphere {
+                            center: c1,
+                            radius: r1,
+                        },
+                        Solid::Sphere {
+                            center: c2,
+                            radius: r2,
+                        },
+                    ) => 0.5 * (norm(&sub(&c1, &c2)) - r1 - r2),
+                    (Solid::Sphere { center, radius }, plane @ Solid::Plane { .. })
+                    | (plane @ Solid::Plane { .. }, Solid::Sphere { center, radius }) => {
+                        0.5 * (plane.clearance(&center) - radius)
+                    }
+                    _ => f64::INFINITY,
+                };
+                if bound <= b.0 {
+                    continue;
+                }
+            }
+        }
         for act in subsets(solids.len(), frame.dim + 1) {
             let (idx, n) = members(act);
-            for ball in equal_clearance(solids, &idx[..n], &frame)
+            for ball in equal_clearance(solids, &idx[..n], &frame, false)
                 .into_iter()
                 .flatten()
             {
                 if frame.contains(&ball.center) {
-                    consider(ball.center);
+                    consider(ball.center, act, &mut best);
                 }
             }
         }
     }
-    best
+    let (f, p, mask, act) = best?;
+    // Polish the winner: the same equal-clearance point with the Newton step.
+    if act != 0 {
+        if let Some(frame) = Frame::new(region, mask) {
+            let (idx, n) = members(act);
+            for ball in equal_clearance(solids, &idx[..n], &frame, true)
+                .into_iter()
+                .flatten()
+            {
+                let g = min_clearance(solids, &ball.center);
+                if norm(&sub(&ball.center, &p)) < 1e-6 && g >= f && frame.contains(&ball.center) {
+                    return Some(Ball {
+                        center: ball.center,
+                        radius: g,
+                    });
+                }
+            }
+        }
+    }
+    Some(Ball {
+        center: p,
+        radius: f,
+    })
 }
 
 /// Centring and scaling of a small problem: points p ↦ (p − origin)/s, lengths ↦ l/s, with s
