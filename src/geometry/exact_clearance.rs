@@ -644,7 +644,7 @@ pub(crate) fn max_clearance(solids: &[Solid], region: &Region) -> Option<Ball> {
         let Some(frame) = Frame::new(region, mask) else {
             continue;
         };
-        let mut consider = |p: Vec3, act: u32, best: &mut Option<(f64, Vec3, u32, u32)>| {
+        let consider = |p: Vec3, act: u32, best: &mut Option<(f64, Vec3, u32, u32)>| {
             let f = min_clearance(solids, &p);
             if f.is_finite() && best.is_none_or(|b| f > b.0) {
                 *best = Some((f, p, mask, act));
