@@ -2,7 +2,10 @@
 """Independent 40-digit evaluation of the exact-profile geometry kernels' reference values.
 
 Run once (python3 tests/data/exact_kernels_reference.py, needs `pip install mpmath`); its
-output is pasted into the tests of src/geometry/exact*.rs. It re-implements, from the formulas
+output is pasted into the tests of src/geometry/exact*.rs (B*: body spheres in exact.rs,
+M*/I*: three-sphere MS-P roots and inscribed circles in exact_msp.rs, W*: wall facets in
+exact_wall_msp.rs). The roots are bracketed within 1e-9 of the binary64 result, so a wrong
+formula on either side shows up as a failure to converge or a mismatch. It re-implements, from the formulas
 in the doc comments (not from the Rust code): the tangent pore-body sphere (walls as planes),
 the inscribed circle of a facet, Yade's MS-P force balance ΔF(r) for three spheres (spec §4.2)
 and the MS-P force balance of the wall cross-sections (src/geometry/exact_wall_msp.rs), and
@@ -163,14 +166,11 @@ if __name__ == "__main__":
         ("M1", eq(2.0), [1.0, 1.0, 1.0], 0.0883408),
         ("M2", eq(2.1), [1.0, 1.0, 1.0], 0.1220099),
         ("M3", eq(1.95), [1.0, 1.0, 1.0], 0.0716532),
-        ("M4", [[0.0, 0.0, 0.0], [1.85, 0.0, 0.0], [1.0, 1.6, 0.1]], [1.0, 0.8, 0.9], None),
+        ("M4", [[0.0, 0.0, 0.0], [1.85, 0.0, 0.0], [1.0, 1.6, 0.1]], [1.0, 0.8, 0.9], 0.0975086),
         ("M5", [[0.0, 0.0, 0.0], [51.0 * ct, 1.0, 0.0], [51.0 * ct, -1.0, 0.0]], [50.0, 1.0, 1.0], 0.1413262),
         ("M6", eq(2.0 + 2e-12), [1.0, 1.0, 1.0], 0.0883408),
     ]
-    import sys
     for name, p, r, guess in cases:
-        if guess is None:
-            guess = float(sys.argv[1]) if len(sys.argv) > 1 else 0.1
         show(name, msp3(p, r, guess))
     for name, p, r, guess in [("I1", eq(2.0), [1.0] * 3, 0.1547), ("I3", eq(1.95), [1.0] * 3, 0.1258),
                               ("I4", cases[3][1], cases[3][2], 0.3)]:
