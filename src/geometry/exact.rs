@@ -105,7 +105,7 @@ pub(crate) fn region_of(vertices: &[CellVertex], norm: &Normalization) -> Region
 /// reference packing), the radius is the **largest sphere centred in the cell that overlaps none of the four
 /// solids**, max over P ∈ K of min clearance(P), or 0 if the solids cover the cell. It is
 /// computed exactly by enumerating the points where k + 1 clearances are equal on each k-face
-/// of K ([`max_clearance`]), and it equals the tangent radius when the tangent centre reaches
+/// of K (`exact_clearance::max_clearance`), and it equals the tangent radius when the tangent centre reaches
 /// the boundary of the cell, so the body radius is continuous there. A cell without a sphere
 /// (4 wall vertices, never seen) gives 0.
 ///
@@ -188,14 +188,14 @@ pub fn tangent_balls_of(vertices: &[CellVertex]) -> Vec<TangentBall> {
 
 /// MS-P between three spheres with the root converged to ≤ 1e-14 relative.
 ///
-/// See [`super::exact_msp::msp_three_spheres`] for the formulation, bracket and extremes.
+/// See [`super::exact_msp`] (`msp_three_spheres`) for the formulation, bracket and extremes.
 pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> ExactMsp {
     super::exact_msp::msp_three_spheres(pa, ra, pb, rb, pc, rc)
 }
 
 /// MS-P of a throat with one or two wall vertices, the walls as planes.
 ///
-/// See [`super::exact_wall_msp::msp_with_walls`] for the cross-sections and their force
+/// See [`super::exact_wall_msp`] (`msp_with_walls`) for the cross-sections and their force
 /// balance. A facet without a wall is passed to [`msp_exact`]; a facet with three wall
 /// vertices (only ever towards an infinite cell, never a throat) gives radius 0 ("never
 /// invaded", as Yade's hull facets), branch `Rmax`, residual ∞.

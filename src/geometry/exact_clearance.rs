@@ -30,7 +30,7 @@
 //! **Maximum.** Every clearance function is convex (spheres) or affine (planes), so a local
 //! maximum of F over K lies at a point where the number of equal smallest clearances exceeds
 //! the dimension of the face it lies on: a tangent ball in the interior, an equal-clearance
-//! point of k + 1 solids on a k-face, a generator point. [`max_clearance`] enumerates them
+//! point of k + 1 solids on a k-face, a generator point. `max_clearance` enumerates them
 //! all (every face × every active set; 57 small solves for a cell), keeps the candidates that
 //! lie in their face (coefficients ≥ −1e-12) and returns the largest true clearance F.
 //!

@@ -1,11 +1,13 @@
 //! MS-P between three spheres, converged (exact profile), and the bracketed root solver that
 //! the wall cross-sections share.
 //!
-//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (spec §4.2,
-//! [`MspTriangle::delta_force`], reused as it is); what changes is the geometry it is fed
-//! (triangle angles by atan2, no NaN for flat triangles), the top of the bracket (an accurate
-//! inscribed circle), the bottom when no pair has a gap (relative, not Yade's absolute 1e-11),
-//! and the root (Brent's method to a bracket of 4ε·r instead of bisection to 1e-6·r_max).
+//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (spec §4.2): the same terms as
+//! [`MspTriangle::delta_force`], on the same [`MspTriangle`] geometry. What changes is how it is
+//! evaluated (triangle angles by atan2, meniscus angles by Kahan's formula instead of acos of
+//! the law of cosines: no NaN for flat triangles, full accuracy for needle-like ones; the two
+//! agree to 1e-13 on ordinary throats, tested), the top of the bracket (an accurate inscribed
+//! circle), the bottom when no pair has a gap (relative, not Yade's absolute 1e-11), and the root
+//! (Brent's method to a bracket of 4ε·r instead of bisection to 1e-6·r_max).
 
 // `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -273,14 +275,24 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
 /// radius 0, branch `Rmax`, residual ∞.
 ///
 /// **Decision tree** as Yade's ([`decide`]); the `Bisect` root is converged by Brent's method to
-/// a bracket of 4ε·r; ΔF is evaluated with accurate angles, so the root is reproducible to
-/// ~1e-15 relative on ordinary throats (checked against 40-digit arithmetic in the tests).
+/// a bracket of 4ε·r. ΔF is Yade's force balance evaluated with Kahan's angle formula instead
+/// of acos of the law of cosines (which limits Yade's own ΔF to ~2e-11 at a radius ratio of
+/// 1:50): against 40-digit arithmetic the root is within 3e-15 relative on the spec table and
+/// ordinary throats, 4e-14 at 1:50 (cancellation between the big grain's r² sectors and the
+/// triangle areas), and |ΔF|/L ≤ 3e-15 on the n1000 throats.
 ///
-/// **Extremes** (tests): touching, overlapping and near-touching (gap 1e-12·r) spheres,
-/// radius ratio 1:50 and lengths at 1e-6 and 1e3 are ordinary `Bisect` roots; a pair with a
-/// wide gap gives `Gap`; a flat (collinear) triangle has no inscribed circle inside, so
-/// r_max = the largest half-gap and the answer is that half-gap (the slit's width), finite.
-/// Coincident centres give a finite radius too. No NaN and no panic for finite input.
+/// **Differences from Yade**, besides the converged root: where Yade has no positive inscribed
+/// circle (r_max = 1e-10 or NaN from a negative discriminant) the trees can differ; where the
+/// three discs cover the whole triangle the throat is closed (radius 0) while Yade usually
+/// returns a half-gap that the third sphere covers. Neither happens on the reference packings
+/// (every n1000 throat keeps Yade's branch).
+///
+/// **Extremes** (tests): touching, overlapping (0.05) and near-touching (gap 1e-12·r) spheres,
+/// radius ratio 1:50 and lengths at 1e-6 and 1e3 are ordinary `Bisect` roots (scale covariant
+/// to 1e-12); a pair with a wide gap gives `Gap` (the half-gap); for collinear centres the
+/// force balance means nothing and the answer is only finite (exactly collinear: `Gap`, the
+/// largest half-gap, as Yade; 1e-9 off the line: `Rmax`, a far tangent circle); coincident
+/// centres and zero radii give finite radii. No NaN and no panic for finite input.
 pub(crate) fn msp_three_spheres(
     pa: &Vec3,
     ra: f64,

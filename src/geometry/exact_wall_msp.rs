@@ -49,7 +49,7 @@
 //! beyond that line, so S_W is too small by r²·acos(w/r) − w·√(r² − w²) there (checked against
 //! a grid count of the true region in the tests).
 //!
-//! **Bracket and decision tree** as for three spheres ([`super::exact_msp::decide`]): r_min the
+//! **Bracket and decision tree** as for three spheres (`exact_msp::decide`): r_min the
 //! largest half-gap (sphere pairs ½(e − r_A − r_B), sphere–wall ½(h − r_s), a corner has none),
 //! r_max the exact inscribed circle of the section (the smallest positive circle tangent to the
 //! discs and wall lines; without one, the largest clearance in the region), the root by
