@@ -27,8 +27,16 @@ pub enum BodyRadiusMethod {
     /// Yade's Cayley–Menger grid scan: the last grid point k·min(r)/50 before the first sign
     /// change of the determinant, or ~1000 grid steps when there is none (spec §3).
     YadeScan,
-    /// The exact sphere tangent to the four spheres (walls as planes), solved directly.
+    /// The exact sphere tangent to the four solids (walls as planes), solved directly: the
+    /// smallest positive tangent radius, wherever its centre lies — the root Yade's scan
+    /// approaches from below. Without a positive root (strongly overlapping spheres), the
+    /// largest sphere centred in the cell that overlaps none of the four.
     Exact,
+    /// The tangent sphere only if its centre lies inside the cell, else the largest sphere
+    /// centred in the cell that overlaps none of the four: a different pore-body model (the
+    /// tangent centre lies outside about a third of the cells of a dense packing, where this
+    /// radius is ~16 % smaller in the median).
+    InCell,
 }
 
 /// How MS-P roots are solved.

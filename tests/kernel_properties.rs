@@ -4,8 +4,9 @@
 
 use proptest::prelude::*;
 use twophase::geometry::body_radius::{body_radius_yade, body_radius_yade_full_scan};
-use twophase::geometry::cell_volume::{cell_volume, solid_volume_yade};
+use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
 use twophase::geometry::msp::{msp_yade, msp_yade_plain, MspBranch};
+use twophase::geometry::solid_angle::solid_angle;
 use twophase::geometry::{CellVertex, Vec3};
 use twophase::profile::WallVolumeConstants;
 
@@ -111,11 +112,26 @@ proptest! {
         let v: [CellVertex; 4] = std::array::from_fn(|i| CellVertex::Sphere { center: c[i], radius: f[i] });
         let w: [CellVertex; 4] = std::array::from_fn(|i| CellVertex::Sphere { center: c[i].map(|x| x * s), radius: f[i] * s });
         let vol = cell_volume(&v, WallVolumeConstants::YadeLiteral);
-        prop_assume!(vol.abs() > 1e-6);
+        // Not a sliver: the volume is at least 1e-3 of the cube of the longest edge, so its
+        // cancellation error is far below 1e-12.
+        let edge = (0..4).flat_map(|i| (0..4).map(move |j| (i, j))).map(|(i, j)| {
+            ((c[i][0] - c[j][0]).powi(2) + (c[i][1] - c[j][1]).powi(2) + (c[i][2] - c[j][2]).powi(2)).sqrt()
+        }).fold(0.0, f64::max);
+        prop_assume!(vol.abs() > 1e-3 * edge.powi(3));
         let s3 = s * s * s;
         prop_assert!((cell_volume(&w, WallVolumeConstants::YadeLiteral) / (vol * s3) - 1.0).abs() < 1e-12);
-        let solid = solid_volume_yade(&v);
-        prop_assert!((solid_volume_yade(&w) / (solid * s3) - 1.0).abs() < 1e-12);
+        let solid = solid_volume_exact(&v);
+        prop_assert!((solid_volume_exact(&w) / (solid * s3) - 1.0).abs() < 1e-12);
+        // Yade's plain-atan solid angle folds Ω > π to 2π − Ω, and near Ω = π rounding decides
+        // which side it falls; elsewhere it is the exact value and scales the same way.
+        let omegas: Vec<f64> = (0..4).map(|i| {
+            let d = |k: usize| { let q = c[(i + k) % 4]; [q[0] - c[i][0], q[1] - c[i][1], q[2] - c[i][2]] };
+            solid_angle(&d(1), &d(2), &d(3))
+        }).collect();
+        if omegas.iter().all(|&o| o < std::f64::consts::PI * (1.0 - 1e-9)) {
+            prop_assert!((solid_volume_yade(&v) / solid - 1.0).abs() < 1e-12);
+            prop_assert!((solid_volume_yade(&w) / (solid * s3) - 1.0).abs() < 1e-12);
+        }
     }
 }
 

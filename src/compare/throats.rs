@@ -4,7 +4,7 @@
 
 use super::agreement::{Gate, Note, Section};
 use super::error::CompareError;
-use super::matching::{match_rows, Indexed, Keyed};
+use super::matching::{match_rows, Indexed, Keyed, Matching};
 use super::quantity::{exact_column, float_column, key_sets};
 use super::stats::relative_difference;
 use super::table::{columns, CsvTable};
@@ -122,6 +122,33 @@ pub(crate) fn compare(a: &ThroatTable, b: &ThroatTable, tol: Option<&Tolerances>
     }
     s.rows.push(c.row);
     s.notes.extend(c.notes);
+
+    // The same statistics on the throats with and without a wall vertex (informational): the
+    // profiles treat them differently. Walls are the six largest vertex ids (every wall is a
+    // vertex of some throat).
+    if let Some(max_id) = ta.rows.iter().map(|t| t.key[2]).max() {
+        let is_wall_throat = |t: &Throat| t.key[2] + 6 > max_id;
+        for (label, wall) in [("interior throats", false), ("wall throats", true)] {
+            let subset = Matching {
+                pairs: m
+                    .pairs
+                    .iter()
+                    .copied()
+                    .filter(|&(i, _)| is_wall_throat(&ta.rows[i]) == wall)
+                    .collect(),
+                only_a: Vec::new(),
+                only_b: Vec::new(),
+            };
+            if subset.pairs.is_empty() {
+                continue;
+            }
+            let quantity = format!("entry_radius, {label}");
+            let c = float_column(&quantity, ta, tb, &subset, relative_difference, |t| {
+                t.entry_radius
+            });
+            s.rows.push(c.row);
+        }
+    }
 
     let (row, notes) = exact_column("method family", "throats", ta, tb, &m, |t| t.family.clone());
     let differ = row.differ.unwrap_or(0);

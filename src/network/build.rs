@@ -103,7 +103,7 @@ pub fn build_network(
             }
         })
         .collect();
-    let exact_solid = options.body_radius == BodyRadiusMethod::Exact;
+    let exact_solid = options.body_radius != BodyRadiusMethod::YadeScan;
     let volumes: Vec<(f64, f64)> = (0..n_cells)
         .into_par_iter()
         .map(|c| {
@@ -128,6 +128,10 @@ pub fn build_network(
         match options.body_radius {
             BodyRadiusMethod::YadeScan => yade_body_radii(n_cells, &cell_vertices),
             BodyRadiusMethod::Exact => (0..n_cells)
+                .into_par_iter()
+                .map(|c| body_radius_exact(&cell_vertices(c)).radius_any_centre)
+                .collect(),
+            BodyRadiusMethod::InCell => (0..n_cells)
                 .into_par_iter()
                 .map(|c| body_radius_exact(&cell_vertices(c)).radius)
                 .collect(),
