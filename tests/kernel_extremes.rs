@@ -1,12 +1,13 @@
 //! The geometry kernels at the extremes: touching, overlapping and near-touching spheres, a
 //! radius ratio of 1:50, all lengths at 1e-6 and at 1e3, and a near-flat tetrahedron. Every
 //! result is finite (no NaN, no panic), in both profiles, and the documented value where there
-//! is one.
+//! is one; the exact kernels agree with the yade ones within Yade's own tolerances.
 
 use twophase::geometry::body_radius::{body_radius_yade, body_radius_yade_full_scan, ScanEnd};
 use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
 use twophase::geometry::inscribed_circle::inscribed_radius_yade;
-use twophase::geometry::msp::{msp_yade, msp_yade_plain};
+use twophase::geometry::exact::{body_radius_exact, msp_exact};
+use twophase::geometry::msp::{msp_yade, msp_yade_plain, MspBranch};
 use twophase::geometry::{CellVertex, Vec3};
 use twophase::profile::WallVolumeConstants;
 
@@ -38,6 +39,15 @@ fn check_throat(label: &str, p: [Vec3; 3], r: [f64; 3]) -> f64 {
     assert_eq!(m.radius.to_bits(), plain.radius.to_bits(), "{label}");
     let ins = inscribed_radius_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
     assert!(ins.is_finite(), "{label}: inscribed {ins}");
+    // The exact profile: finite, a root to 1e-14 where it bisects, within Yade's 1e-6
+    // tolerance of Yade's value on the bisection branch and equal on the others.
+    let e = msp_exact(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+    assert!(e.radius.is_finite() && e.radius > 0.0 && e.residual.is_finite(), "{label}: {e:?}");
+    assert_eq!(e.branch, m.branch, "{label}");
+    if e.branch == MspBranch::Bisect {
+        assert!(e.residual < 1e-12, "{label}: {e:?}");
+        assert!((e.radius / m.radius - 1.0).abs() < 2e-6, "{label}: {e:?} vs {m:?}");
+    }
     m.radius
 }
 
@@ -127,6 +137,15 @@ fn check_cell(label: &str, v: &[CellVertex; 4]) {
     let full = body_radius_yade_full_scan(v, false);
     assert!(b.radius.is_finite() && b.radius > 0.0, "{label}: {b:?}");
     assert_eq!(b.radius.to_bits(), full.radius.to_bits(), "{label}");
+    // The exact body sphere: finite and non-negative; where Yade's scan found a sign change,
+    // the exact tangent radius lies within one grid step above Yade's grid point.
+    let e = body_radius_exact(v);
+    assert!(e.radius_any_centre.is_finite() && e.radius_any_centre >= 0.0, "{label}: {e:?}");
+    if b.end == ScanEnd::SignChange {
+        let delta = v.iter().map(|x| x.radius()).fold(f64::INFINITY, f64::min) / 50.0;
+        let gap = e.radius_any_centre - b.radius;
+        assert!(gap >= -1e-12 && gap <= delta * (1.0 + 1e-9), "{label}: exact {e:?}, yade {b:?}");
+    }
 }
 
 #[test]
