@@ -32,7 +32,7 @@ deps-yade:
 	fi
 
 run: build
-	$(BIN) network --packing reference-data/n1000/packing.txt --out $(RESULTS)/n1000-network --profile $(PROFILE)
+	$(BIN) run scenes/default.toml --out $(RESULTS)/default
 
 test: deps
 	$(CARGO) test --release

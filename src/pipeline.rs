@@ -387,7 +387,7 @@ pub fn run_scene(
             })
             .collect();
         let title = format!("Water retention, {} spheres", packing.len());
-        let y_label = "normalised capillary pressure pc·D/γ";
+        let y_label = "normalised capillary pressure pc·D/γ (D: normalisation length)";
         figures.extend(
             draw(
                 &out.join("wrc"),
