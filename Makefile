@@ -17,11 +17,11 @@ CASES   := loose30 n1000 n5000
 build: deps
 	$(CARGO) build --release
 
-# CGAL (header-only, with GMP and MPFR) from Debian, when it is missing.
+# CGAL (header-only, with GMP and MPFR) and a TrueType font for the figures, from Debian, when missing.
 deps:
-	@if [ ! -f /usr/include/CGAL/Regular_triangulation_3.h ]; then \
-	  echo "installing CGAL (libcgal-dev libgmp-dev libmpfr-dev)"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libcgal-dev libgmp-dev libmpfr-dev; \
+	@if [ ! -f /usr/include/CGAL/Regular_triangulation_3.h ] || [ ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]; then \
+	  echo "installing CGAL (libcgal-dev libgmp-dev libmpfr-dev) and a font for the figures"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libcgal-dev libgmp-dev libmpfr-dev fonts-dejavu-core; \
 	fi
 
 # Yade 2023.02a from Debian, when it is missing (needed by match, reference, bench).
@@ -32,7 +32,7 @@ deps-yade:
 	fi
 
 run: build
-	$(BIN) network --packing reference-data/n1000/packing.txt --out $(RESULTS)/n1000-network --profile $(PROFILE)
+	$(BIN) run scenes/default.toml --out $(RESULTS)/default
 
 test: deps
 	$(CARGO) test --release
@@ -54,7 +54,7 @@ bench: build deps-yade
 	@mkdir -p target/bench
 	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-n5000.json yade -x -n yade-scripts/bench_yade.py
 	PACKING=reference-data/bench40k/packing.txt OUT=target/bench/yade-bench40k.json yade -x -n yade-scripts/bench_yade.py
-	$(CARGO) bench --bench network
+	$(CARGO) bench --bench network --bench drainage
 	python3 scripts/bench_report.py target/bench target/criterion
 
 clean-results:

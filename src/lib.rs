@@ -7,11 +7,14 @@
 
 pub mod compare;
 pub mod dem;
+pub mod drainage;
 pub mod geometry;
 pub mod network;
 pub mod output;
 pub mod packing;
 pub mod pipeline;
+pub mod plot;
 pub mod profile;
+pub mod scene;
 pub mod triangulation;
 pub mod walls;
