@@ -4,8 +4,8 @@
 //! the same run is in `target/bench/yade-dem-<case>.json`, the ratio is written to
 //! `target/bench/rows-dem.txt`, which `scripts/bench_report.py` prints with the other rows.
 //!
-//! Rayon is used from `DemParams::parallel_min_spheres` spheres up; both paths give the same
-//! bits, so the benchmark measures whichever the library picks, plus the serial path.
+//! Each case is timed with the default settings and with the parallel (rayon, fixed force
+//! chunks) path forced on, whose results do not depend on the thread count.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
@@ -59,7 +59,7 @@ fn bench_dem(c: &mut Criterion) {
         }
         for (label, threshold) in [
             ("iteration", DemParams::default().parallel_min_spheres),
-            ("iteration-serial", usize::MAX),
+            ("iteration-parallel", 0),
         ] {
             let mut dem = scene(&path, threshold);
             group.bench_function(format!("{name}/{label}"), |b| b.iter(|| dem.step()));

@@ -1113,14 +1113,9 @@ fn is_positive(x: f64) -> bool {
     x > 0.0
 }
 
-/// Yade's `Mathr::Sign`: −1, 0 or 1.
+/// Yade's `Mathr::Sign`: −1, 0 or 1 (branch-free: the sign of the damping term is random from
+/// body to body, so a branch would be mispredicted half the time).
 #[inline]
 fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    ((x > 0.0) as i64 - (x < 0.0) as i64) as f64
 }

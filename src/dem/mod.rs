@@ -22,7 +22,14 @@
 //! Differences, each deliberate: walls are half-spaces (Yade's boxes are finite, 1.5× the
 //! sample, which is the same while every sphere centre projects onto the face); sphere
 //! orientations are not integrated (nothing in this contact law reads them); force sums run in
-//! a fixed per-body order, so results are bit-identical on any number of threads.
+//! a fixed order (serial: pair order; parallel: fixed chunks of pairs summed in chunk order),
+//! so results are bit-identical on any number of threads; spheres are stored in Morton order
+//! internally (ids in the API are always packing-file order).
+//!
+//! For the coupled drainage: [`Dem::set_permanent_force`] (spheres `0..N`, walls `N..N+6`),
+//! [`Dem::set_oedometer`] (or [`Dem::set_wall_mode`] per wall, e.g. `StrainRate(0.0)` for
+//! Yade's "activated" lateral walls), [`Dem::run_until_equilibrium`], then
+//! [`Dem::wall_positions`], [`Dem::strain`], [`Dem::wall_stress`], [`Dem::positions`].
 
 pub mod contact;
 mod engine;

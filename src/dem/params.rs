@@ -22,8 +22,12 @@ pub struct DemParams {
     /// Verlet skin as a fraction of the smallest radius (Yade's `verletDist = −0.5` is the same
     /// default). Only speed depends on it, never the result.
     pub skin_factor: f64,
-    /// Use rayon for forces and integration from this many spheres up (results are bit-identical
-    /// either way; this only picks the faster path).
+    /// Use rayon for forces and integration from this many spheres up. The parallel path's
+    /// results do not depend on the thread count, but it sums forces in another order than the
+    /// serial path, so the threshold is part of a run's definition. On the 2-core machines of
+    /// this project the parallel path pays off only well above 5000 spheres (thread wake-ups
+    /// cost more than they save on a sub-millisecond step): 5k serial 0.59 ms, parallel 0.68 ms;
+    /// the 40k packing 33 s with it.
     pub parallel_min_spheres: usize,
 }
 
@@ -37,7 +41,7 @@ impl Default for DemParams {
             max_dt: f64::INFINITY,
             fixed_dt: None,
             skin_factor: 0.5,
-            parallel_min_spheres: 4000,
+            parallel_min_spheres: 20_000,
         }
     }
 }
