@@ -331,6 +331,7 @@ fn oedometric_cycle_matches_yade_within_5_percent() {
     // lateral stress at the peak (K0 σ_v) within 5 %
     let lat_yade = num(&yade[peak], "s_xmin");
     let lat_ours = ours[peak].1[0];
+    println!("lateral stress at the peak: Yade {lat_yade:.4e} Rust {lat_ours:.4e}");
     assert!(
         ((lat_ours - lat_yade) / lat_yade).abs() < 0.05,
         "lateral stress at the peak {lat_ours} vs {lat_yade}"
