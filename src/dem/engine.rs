@@ -738,36 +738,45 @@ impl Dem {
         let dt = self.dt;
         let parallel = self.parallel();
         let (pos, vel, ang_vel, radius) = (&self.pos, &self.vel, &self.ang_vel, &self.radius);
+        assert!(vel.len() == pos.len() && ang_vel.len() == pos.len() && radius.len() == pos.len());
         let (ms, mw) = (self.sphere_material, self.wall_material);
         let pair_keys = &self.pair_keys;
+        let n = pos.len();
         let pair_kernel = |p: usize, state: &mut ContactState| -> Option<ContactForce> {
             let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
+            assert!(i < n && j < n);
+            // SAFETY: just checked; one check instead of eight in the hottest loop
+            let (xi, xj, ri, rj) = unsafe {
+                (
+                    pos.get_unchecked(i),
+                    pos.get_unchecked(j),
+                    *radius.get_unchecked(i),
+                    *radius.get_unchecked(j),
+                )
+            };
             if !state.active {
                 // most listed pairs do not touch: reject before touching anything else
-                let reach = radius[i] + radius[j];
-                if reach * reach - (pos[j] - pos[i]).norm_squared() < 0.0 {
+                let reach = ri + rj;
+                if reach * reach - (xj - xi).norm_squared() < 0.0 {
                     return None;
                 }
             }
-            let k1 = Kinematics {
-                vel: vel[i],
-                ang_vel: ang_vel[i],
+            // SAFETY: i, j < n as above, and vel, ang_vel have n entries like pos
+            let (k1, k2) = unsafe {
+                (
+                    Kinematics {
+                        vel: *vel.get_unchecked(i),
+                        ang_vel: *ang_vel.get_unchecked(i),
+                    },
+                    Kinematics {
+                        vel: *vel.get_unchecked(j),
+                        ang_vel: *ang_vel.get_unchecked(j),
+                    },
+                )
             };
-            let k2 = Kinematics {
-                vel: vel[j],
-                ang_vel: ang_vel[j],
-            };
-            sphere_sphere_step(
-                state,
-                &pos[i],
-                radius[i],
-                &k1,
-                &pos[j],
-                radius[j],
-                &k2,
-                dt,
-                || contact_physics(&ms, radius[i], &ms, radius[j]),
-            )
+            sphere_sphere_step(state, xi, ri, &k1, xj, rj, &k2, dt, || {
+                contact_physics(&ms, ri, &ms, rj)
+            })
         };
         let walls = &self.walls;
         let wall_kernel = |key: &(u32, u8), state: &mut ContactState| -> Option<ContactForce> {
