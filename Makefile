@@ -54,7 +54,9 @@ bench: build deps-yade
 	@mkdir -p target/bench
 	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-n5000.json yade -x -n yade-scripts/bench_yade.py
 	PACKING=reference-data/bench40k/packing.txt OUT=target/bench/yade-bench40k.json yade -x -n yade-scripts/bench_yade.py
-	$(CARGO) bench --bench network --bench drainage
+	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-dem-n1000.json yade -x -n yade-scripts/dem_bench.py
+	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-dem-n5000.json yade -x -n yade-scripts/dem_bench.py
+	$(CARGO) bench --bench network --bench drainage --bench dem
 	python3 scripts/bench_report.py target/bench target/criterion
 
 clean-results:
