@@ -17,4 +17,5 @@ pub mod plot;
 pub mod profile;
 pub mod scene;
 pub mod triangulation;
+pub mod vtk;
 pub mod walls;

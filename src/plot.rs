@@ -199,3 +199,160 @@ mod tests {
         assert!(text.contains("<svg") && text.contains("sw"));
     }
 }
+
+/// One panel of a phase-distribution slice: a title and the phase code of every pore
+/// ([`crate::vtk::phase_code`]).
+pub struct SlicePanel {
+    pub title: String,
+    pub phase: Vec<u8>,
+}
+
+/// A vertical slice through the packing like the seed's Fig. 5: the plane `z = z0` (the box's
+/// mid-depth), each pore cut by it filled with its phase (blue wetting, white non-wetting,
+/// dark blue trapped wetting), the spheres' cross-sections drawn in brown on top. Panels side
+/// by side, PNG only.
+pub fn draw_slices(
+    path: &Path,
+    net: &crate::network::PoreNetwork,
+    packing: &crate::packing::Packing,
+    panels: &[SlicePanel],
+) -> Result<PathBuf, PlotError> {
+    ensure_font()?;
+    let bbox = packing.extents();
+    let z0 = 0.5 * (bbox.min[2] + bbox.max[2]);
+    let polygons = slice_polygons(net, packing, z0);
+    let (w, h) = (420u32, 460u32);
+    let png = path.with_extension("png");
+    let err = |e: Box<dyn std::error::Error>| PlotError::Draw {
+        path: png.clone(),
+        msg: e.to_string(),
+    };
+    {
+        let root =
+            BitMapBackend::new(&png, (w * panels.len().max(1) as u32, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(Box::new(e)))?;
+        let areas = root.split_evenly((1, panels.len().max(1)));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            draw_slice_panel(area, panel, &polygons, packing, &bbox, z0).map_err(err)?;
+        }
+        root.present().map_err(|e| err(Box::new(e)))?;
+    }
+    Ok(png)
+}
+
+/// The polygon (x, y) where each pore meets the plane z = z0, with its pore index; wall
+/// vertices are projected on their wall plane as in the VTK output.
+fn slice_polygons(
+    net: &crate::network::PoreNetwork,
+    packing: &crate::packing::Packing,
+    z0: f64,
+) -> Vec<(usize, Vec<(f64, f64)>)> {
+    let n = net.n_spheres;
+    let Some(walls) = net.walls else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for (c, cell) in net.pore_vertices.iter().enumerate() {
+        let real: Vec<[f64; 3]> = cell
+            .iter()
+            .filter(|&&v| (v as usize) < n)
+            .map(|&v| {
+                let p = packing.centers[v as usize];
+                [p.x, p.y, p.z]
+            })
+            .collect();
+        if real.is_empty() {
+            continue;
+        }
+        let k = real.len() as f64;
+        let mean = real.iter().fold([0.0; 3], |m, p| {
+            [m[0] + p[0] / k, m[1] + p[1] / k, m[2] + p[2] / k]
+        });
+        let pts: Vec<[f64; 3]> = cell
+            .iter()
+            .map(|&v| {
+                if (v as usize) < n {
+                    let p = packing.centers[v as usize];
+                    [p.x, p.y, p.z]
+                } else {
+                    let w = walls.0[v as usize - n];
+                    let mut q = mean;
+                    q[w.axis] = w.plane;
+                    q
+                }
+            })
+            .collect();
+        let mut cut = Vec::new();
+        for i in 0..4 {
+            for j in i + 1..4 {
+                let (a, b) = (pts[i], pts[j]);
+                let (da, db) = (a[2] - z0, b[2] - z0);
+                if (da < 0.0) != (db < 0.0) {
+                    let t = da / (da - db);
+                    cut.push((a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])));
+                }
+            }
+        }
+        if cut.len() < 3 {
+            continue;
+        }
+        let cx = cut.iter().map(|p| p.0).sum::<f64>() / cut.len() as f64;
+        let cy = cut.iter().map(|p| p.1).sum::<f64>() / cut.len() as f64;
+        cut.sort_by(|p, q| {
+            (p.1 - cy)
+                .atan2(p.0 - cx)
+                .partial_cmp(&(q.1 - cy).atan2(q.0 - cx))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        out.push((c, cut));
+    }
+    out
+}
+
+fn draw_slice_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    panel: &SlicePanel,
+    polygons: &[(usize, Vec<(f64, f64)>)],
+    packing: &crate::packing::Packing,
+    bbox: &crate::packing::Aabb,
+    z0: f64,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 18))
+        .margin(8)
+        .build_cartesian_2d(bbox.min[0]..bbox.max[0], bbox.min[1]..bbox.max[1])?;
+    let colour = |code: u8| match code {
+        0 | 3 => RGBColor(70, 130, 220), // wetting
+        2 => RGBColor(20, 40, 140),      // trapped wetting
+        _ => RGBColor(235, 250, 250),    // non-wetting
+    };
+    chart.draw_series(
+        polygons
+            .iter()
+            .map(|(c, poly)| Polygon::new(poly.clone(), colour(panel.phase[*c]).filled())),
+    )?;
+    let brown = RGBColor(150, 100, 60);
+    chart.draw_series(
+        packing
+            .centers
+            .iter()
+            .zip(&packing.radii)
+            .filter_map(|(c, &r)| {
+                let d = c.z - z0;
+                (d.abs() < r).then(|| {
+                    let rr = (r * r - d * d).sqrt();
+                    let pts: Vec<(f64, f64)> = (0..32)
+                        .map(|k| {
+                            let t = k as f64 / 32.0 * std::f64::consts::TAU;
+                            (c.x + rr * t.cos(), c.y + rr * t.sin())
+                        })
+                        .collect();
+                    Polygon::new(pts, brown.filled())
+                })
+            }),
+    )?;
+    Ok(())
+}

@@ -5,8 +5,8 @@
 
 use twophase::geometry::body_radius::{body_radius_yade, body_radius_yade_full_scan, ScanEnd};
 use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
-use twophase::geometry::inscribed_circle::inscribed_radius_yade;
 use twophase::geometry::exact::{body_radius_exact, msp_exact};
+use twophase::geometry::inscribed_circle::inscribed_radius_yade;
 use twophase::geometry::msp::{msp_yade, msp_yade_plain, MspBranch};
 use twophase::geometry::{CellVertex, Vec3};
 use twophase::profile::WallVolumeConstants;
@@ -42,11 +42,17 @@ fn check_throat(label: &str, p: [Vec3; 3], r: [f64; 3]) -> f64 {
     // The exact profile: finite, a root to 1e-14 where it bisects, within Yade's 1e-6
     // tolerance of Yade's value on the bisection branch and equal on the others.
     let e = msp_exact(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
-    assert!(e.radius.is_finite() && e.radius > 0.0 && e.residual.is_finite(), "{label}: {e:?}");
+    assert!(
+        e.radius.is_finite() && e.radius > 0.0 && e.residual.is_finite(),
+        "{label}: {e:?}"
+    );
     assert_eq!(e.branch, m.branch, "{label}");
     if e.branch == MspBranch::Bisect {
         assert!(e.residual < 1e-12, "{label}: {e:?}");
-        assert!((e.radius / m.radius - 1.0).abs() < 2e-6, "{label}: {e:?} vs {m:?}");
+        assert!(
+            (e.radius / m.radius - 1.0).abs() < 2e-6,
+            "{label}: {e:?} vs {m:?}"
+        );
     }
     m.radius
 }
@@ -140,11 +146,17 @@ fn check_cell(label: &str, v: &[CellVertex; 4]) {
     // The exact body sphere: finite and non-negative; where Yade's scan found a sign change,
     // the exact tangent radius lies within one grid step above Yade's grid point.
     let e = body_radius_exact(v);
-    assert!(e.radius_any_centre.is_finite() && e.radius_any_centre >= 0.0, "{label}: {e:?}");
+    assert!(
+        e.radius_any_centre.is_finite() && e.radius_any_centre >= 0.0,
+        "{label}: {e:?}"
+    );
     if b.end == ScanEnd::SignChange {
         let delta = v.iter().map(|x| x.radius()).fold(f64::INFINITY, f64::min) / 50.0;
         let gap = e.radius_any_centre - b.radius;
-        assert!(gap >= -1e-12 && gap <= delta * (1.0 + 1e-9), "{label}: exact {e:?}, yade {b:?}");
+        assert!(
+            gap >= -1e-12 && gap <= delta * (1.0 + 1e-9),
+            "{label}: exact {e:?}, yade {b:?}"
+        );
     }
 }
 
