@@ -169,37 +169,6 @@ where
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn draws_png_and_svg() {
-        if ensure_font().is_err() {
-            eprintln!("no font on this machine: skipping the drawing itself");
-            return;
-        }
-        let d = tempfile::tempdir().unwrap();
-        let curve = Curve {
-            label: "test".into(),
-            points: (0..20).map(|i| (i as f64 / 19.0, (i * i) as f64)).collect(),
-        };
-        let [png, svg] = draw(
-            &d.path().join("wrc"),
-            &Figure {
-                title: "t",
-                x_label: "sw",
-                y_label: "pc",
-                curves: &[curve],
-            },
-        )
-        .unwrap();
-        assert!(std::fs::metadata(png).unwrap().len() > 1000);
-        let text = std::fs::read_to_string(svg).unwrap();
-        assert!(text.contains("<svg") && text.contains("sw"));
-    }
-}
-
 /// One panel of a phase-distribution slice: a title and the phase code of every pore
 /// ([`crate::vtk::phase_code`]).
 pub struct SlicePanel {
@@ -355,4 +324,35 @@ where
             }),
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_png_and_svg() {
+        if ensure_font().is_err() {
+            eprintln!("no font on this machine: skipping the drawing itself");
+            return;
+        }
+        let d = tempfile::tempdir().unwrap();
+        let curve = Curve {
+            label: "test".into(),
+            points: (0..20).map(|i| (i as f64 / 19.0, (i * i) as f64)).collect(),
+        };
+        let [png, svg] = draw(
+            &d.path().join("wrc"),
+            &Figure {
+                title: "t",
+                x_label: "sw",
+                y_label: "pc",
+                curves: &[curve],
+            },
+        )
+        .unwrap();
+        assert!(std::fs::metadata(png).unwrap().len() > 1000);
+        let text = std::fs::read_to_string(svg).unwrap();
+        assert!(text.contains("<svg") && text.contains("sw"));
+    }
 }
