@@ -11,9 +11,10 @@ use crate::drainage::{
 use crate::network::{build_network, stage_network, NetworkError, PoreNetwork, ReservoirFaces};
 use crate::output::{command_line, utc_now, Staged};
 use crate::packing::{read_packing, Packing, PackingError, PackingWarning};
-use crate::plot::{draw, Curve, Figure, PlotError};
+use crate::plot::{draw, draw_slices, Curve, Figure, PlotError, SlicePanel};
 use crate::profile::{NetworkOptions, Profile};
 use crate::scene::{Scene, SceneError, ScheduleKind};
+use crate::vtk::{phase_code, pores_vtk, SavedStep};
 use crate::walls::WALL_NAMES;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -312,6 +313,38 @@ pub fn run_scene(
                 pore_events_csv(pk, ev).map_err(JobError::Drainage)?,
             );
         }
+        if scene.output.vtk {
+            let n_steps = drainage.result.wrc.len();
+            let steps: Vec<usize> = match &scene.output.saved_steps {
+                Some(v) => v.iter().copied().filter(|&k| k < n_steps).collect(),
+                None => (0..n_steps)
+                    .filter(|k| k % 10 == 0 || k + 1 == n_steps)
+                    .collect(),
+            };
+            let saved: Vec<SavedStep> = steps
+                .iter()
+                .map(|&k| SavedStep {
+                    step: k as i32,
+                    label: format!("step{k:04}"),
+                })
+                .collect();
+            let title = format!(
+                "twophase {} pores, {} profile",
+                packing.len(),
+                profile.name()
+            );
+            staged.add(
+                &format!("{dir_name}pores.vtk"),
+                pores_vtk(
+                    &network,
+                    &packing,
+                    &drainage.result.drained_step,
+                    &drainage.result.trapped_step,
+                    &saved,
+                    &title,
+                ),
+            );
+        }
         let t = &network.timings;
         let last = drainage.result.wrc.last();
         let run_json = json!({
@@ -400,6 +433,17 @@ pub fn run_scene(
             )
             .map_err(JobError::Plot)?,
         );
+        for r in &runs {
+            let stem = if runs.len() > 1 {
+                format!("slice-{}", r.profile.name())
+            } else {
+                "slice".to_string()
+            };
+            figures.push(
+                draw_slices(&out.join(stem), &r.network, &packing, &slice_panels(r))
+                    .map_err(JobError::Plot)?,
+            );
+        }
     }
     Ok(SceneRun {
         packing,
@@ -409,4 +453,44 @@ pub fn run_scene(
         out: out.to_path_buf(),
         total_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Four moments of a drainage for the slice figure: the first steps with sw below 0.9, 0.6 and
+/// 0.3 (the invasion front, the Haines jumps, the end of the connected W phase) and the last.
+fn slice_panels(run: &ProfileRun) -> Vec<SlicePanel> {
+    let wrc = &run.drainage.result.wrc;
+    let Some(last) = wrc.len().checked_sub(1) else {
+        return Vec::new();
+    };
+    let mut steps: Vec<usize> = [0.9, 0.6, 0.3]
+        .iter()
+        .filter_map(|&s| wrc.iter().position(|w| w.sw < s))
+        .collect();
+    steps.push(last);
+    steps.dedup();
+    let net = &run.network;
+    let n = net.n_spheres as u32;
+    let (w, nw) = (
+        n + net.reservoir_faces.wetting as u32,
+        n + net.reservoir_faces.non_wetting as u32,
+    );
+    let d = &run.drainage.result;
+    steps
+        .into_iter()
+        .map(|k| SlicePanel {
+            title: format!("pc̄ {:.2}, sw {:.2}", wrc[k].pc_norm, wrc[k].sw),
+            phase: (0..net.n_pores())
+                .map(|c| {
+                    let v = &net.pore_vertices[c];
+                    phase_code(
+                        d.drained_step[c],
+                        d.trapped_step[c],
+                        v.contains(&w),
+                        v.contains(&nw),
+                        k as i32,
+                    )
+                })
+                .collect(),
+        })
+        .collect()
 }

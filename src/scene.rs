@@ -219,6 +219,12 @@ pub struct OutputSection {
     pub plots: bool,
     #[serde(default = "yes")]
     pub events: bool,
+    /// `pores.vtk` for ParaView: the pores with their phase at the saved steps.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+    /// Steps whose phase distribution goes into the VTK file (default: every 10th and the
+    /// last).
+    pub saved_steps: Option<Vec<usize>>,
 }
 
 fn yes() -> bool {
@@ -234,6 +240,8 @@ impl Default for OutputSection {
             pore_states: true,
             plots: true,
             events: true,
+            vtk: true,
+            saved_steps: None,
         }
     }
 }
