@@ -7,6 +7,7 @@
 
 pub mod compare;
 pub mod drainage;
+pub mod forces;
 pub mod geometry;
 pub mod network;
 pub mod output;

@@ -1,0 +1,535 @@
+//! Exact-profile forces: pressure on the wetted grain and wall surfaces plus the interfacial
+//! tension along the W–NW–solid contact lines of the interface throats (the formulation is
+//! stated in the module doc of `forces`).
+//!
+//! Precomputation ([`ExactForces::new`]): per cell, the unit force vectors of the wetted
+//! surfaces (terms 1 and 3 of the `yade` profile, with exact wall angles and segments).
+//! Evaluation ([`ExactForces::forces`]): Σ_c u_c,k·p_c (O(cells)) plus the tension of every
+//! interface throat, computed for those throats only (O(throats) to find them, parallel).
+
+use super::facet::{
+    area_vector, facet_of, facet_roles, project, sphere_edge_overlap, wall_of, weight,
+};
+use super::yade::circumcenters;
+use super::{cell_vertices, BodyForces, ForcesError, PhaseState};
+use crate::geometry::vec3::{add, cross, div, dot, norm, norm2, scale, sub, Vec3};
+use crate::geometry::CellVertex;
+use crate::network::{PoreNetwork, FACET_VERTICES};
+use crate::packing::Packing;
+use crate::triangulation::INFINITE;
+use crate::walls::Walls;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// How the interfacial tension is laid on the contact line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactLines {
+    /// The MS-P contact loop at r_t with the meniscus slope β (normal and in-plane parts).
+    Msp,
+    /// The MS-P contact loop, normal part only.
+    MspNormalOnly,
+    /// Δp·A_f shared by Yade's solid lines (the `yade` profile's term 2 at interfaces only).
+    SolidLines,
+}
+
+/// Settings of the exact profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactOptions {
+    /// γ.
+    pub surface_tension: f64,
+    pub contact_lines: ContactLines,
+}
+
+/// What the interfaces of a state looked like.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct InterfaceStats {
+    /// Throats between an NW and a W pore.
+    pub interfaces: usize,
+    /// Of those, laid on the MS-P contact loop.
+    pub msp: usize,
+    /// Of those, shared by the solid lines (wall vertex, r_t ≤ 0, A_f ≤ 0, or asked for).
+    pub solid_line_fallback: usize,
+    /// MS-P throats with Δp·S_NW > γ·L_eff (no in-plane part).
+    pub over_pressured: usize,
+    /// MS-P throats where two corner menisci overlap on a grain (its NW–solid arc set to 0).
+    pub clamped_arcs: usize,
+    /// Throats between two pores of the same phase at different pressures (a pressure jump
+    /// without an interface; shared by the solid lines as Yade does). 0 in primary drainage.
+    pub same_phase_jumps: usize,
+    /// The largest Δp·S_NW/(γ·L_eff) = cos β (before clamping) over the MS-P throats.
+    pub max_cos_beta: f64,
+}
+
+/// The forces of one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExactOutcome {
+    /// Total force on every body.
+    pub forces: BodyForces,
+    /// The interfacial (contact-line) part of `forces` alone.
+    pub tension: BodyForces,
+    pub stats: InterfaceStats,
+}
+
+/// The exact-profile geometry of one facet of one cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactFacet {
+    /// S_j into the cell (the `yade` profile's; its wall formulas use the planes already).
+    pub area_vector: Vec3,
+    pub area: f64,
+    /// The grain sections inside the facet (0 for walls), segments beyond the far edge removed.
+    pub cross_sections: [f64; 3],
+    /// |S| − Σcs (not clamped).
+    pub fluid_area: f64,
+    /// Triangle angles at the facet vertices, towards the wall planes (0 for walls).
+    pub angles: [f64; 3],
+    /// Solid lines ℓ_y (grain arcs r·θ, wall segments).
+    pub solid_lines: [f64; 3],
+}
+
+/// Direction from facet vertex `y` (a sphere) towards facet vertex `o`: the centre for a
+/// sphere, the outward normal for a wall.
+fn direction(y: &Vec3, o: &CellVertex) -> Vec3 {
+    match o {
+        CellVertex::Sphere { center, .. } => sub(center, y),
+        CellVertex::Wall(w) => scale(&w.normal(), -1.0),
+    }
+}
+
+fn angle_between(a: &Vec3, b: &Vec3) -> f64 {
+    norm(&cross(a, b)).atan2(dot(a, b))
+}
+
+/// The circular segment of a circle of radius r beyond a line at distance d (0 if d ≥ r).
+fn segment(r: f64, d: f64) -> f64 {
+    if d >= r {
+        0.0
+    } else {
+        r * r * (d / r).acos() - d * (r * r - d * d).sqrt()
+    }
+}
+
+/// Exact-profile facet geometry of facet `j` of `cell` (circumcentres for the orientation).
+pub fn exact_facet(cell: &[CellVertex; 4], j: usize, c_cell: &Vec3, c_nb: &Vec3) -> ExactFacet {
+    let f = facet_of(cell, j);
+    let s = area_vector(&f, c_cell, c_nb);
+    let area = norm2(&s).sqrt();
+    let roles = facet_roles(&f);
+    let mut angles = [0.0; 3];
+    let mut cross_sections = [0.0; 3];
+    let mut solid_lines = [0.0; 3];
+    for y in 0..3 {
+        let CellVertex::Sphere { center, radius } = f[y] else {
+            continue;
+        };
+        let (o1, o2) = (&f[(y + 1) % 3], &f[(y + 2) % 3]);
+        let theta = angle_between(&direction(&center, o1), &direction(&center, o2));
+        let seg = match roles.n_walls {
+            0 => sphere_edge_overlap(&f[y], o1, o2),
+            1 => {
+                // The quadrilateral's far vertical edge: the line through the other sphere
+                // along the wall normal, between it and the wall.
+                let w = wall_of(&f[roles.walls[0]]);
+                let other = if o1.is_wall() { o2 } else { o1 };
+                let s_pt = other.point();
+                let h = |p: &Vec3| (p[w.axis] - w.plane) * w.inward;
+                if h(&center) <= h(&s_pt) {
+                    let mut d = sub(&center, &s_pt);
+                    d[w.axis] = 0.0;
+                    segment(radius, norm(&d))
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        };
+        angles[y] = theta;
+        cross_sections[y] = 0.5 * radius * radius * theta - seg;
+        solid_lines[y] = radius * theta;
+    }
+    match roles.n_walls {
+        1 => {
+            let w = wall_of(&f[roles.walls[0]]);
+            let a = project(&f[roles.reals[0]].point(), &w);
+            let b = project(&f[roles.reals[1]].point(), &w);
+            solid_lines[roles.walls[0]] = norm(&sub(&a, &b));
+        }
+        2 => {
+            let [f1, f2] = roles.walls;
+            let (w1, w2) = (wall_of(&f[f1]), wall_of(&f[f2]));
+            let x = f[roles.reals[0]].point();
+            solid_lines[f1] = (w2.plane - x[w2.axis]).abs();
+            solid_lines[f2] = (w1.plane - x[w1.axis]).abs();
+        }
+        3 => solid_lines = [0.0; 3],
+        _ => {}
+    }
+    ExactFacet {
+        area_vector: s,
+        area,
+        cross_sections,
+        fluid_area: area - cross_sections.iter().sum::<f64>(),
+        angles,
+        solid_lines,
+    }
+}
+
+/// The MS-P contact loop of a throat of three spheres at meniscus radius `rt` (spec §4.2's
+/// geometry, in the throat plane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLoop {
+    /// Per grain k (facet order): length r_k·ψ_k of its NW–solid arc (0 when clamped).
+    pub solid_arc: [f64; 3],
+    /// Per grain k: ∫ν̂ dl over its NW–solid arc (in-plane, away from the grain).
+    pub solid_pull: [Vec3; 3],
+    /// Per corner k (the meniscus between the two grains other than k): r_t·φ.
+    pub meniscus_arc: [f64; 3],
+    /// Per corner k: ∫ν̂ dl over its arc (in-plane, into the NW section).
+    pub meniscus_pull: [Vec3; 3],
+    /// Per corner k: the W corner section sw (≥ 0).
+    pub corner_area: [f64; 3],
+    /// S_NW = (triangle − Σ½r²θ) − Σsw, as MS-P (may be < 0 for a degenerate r_t).
+    pub s_nw: f64,
+    /// A grain's two corner menisci overlap (ψ_k < 0).
+    pub clamped: bool,
+}
+
+fn unit(v: &Vec3) -> Vec3 {
+    div(v, norm(v))
+}
+
+/// The contact loop of the throat (p_k, r_k), k = 0..3, at meniscus radius `rt` > 0.
+pub fn msp_contact_loop(p: &[Vec3; 3], r: &[f64; 3], rt: f64) -> ContactLoop {
+    // Corner k: meniscus between grains i = k+1 and j = k+2 (mod 3), centre on k's side.
+    let mut centre = [[0.0; 3]; 3];
+    // alpha[k][g]: angle at grain g between the edge to the other corner grain and the
+    // direction to corner k's meniscus centre (0 when g is not a grain of corner k).
+    let mut alpha = [[0.0; 3]; 3];
+    let mut meniscus_arc = [0.0; 3];
+    let mut meniscus_pull = [[0.0; 3]; 3];
+    let mut corner_area = [0.0; 3];
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let e = sub(&p[j], &p[i]);
+        let d = norm(&e);
+        let ex = div(&e, d);
+        let pk = sub(&p[k], &p[i]);
+        let fy = unit(&sub(&pk, &scale(&ex, dot(&pk, &ex))));
+        let (ri, rj) = (r[i] + rt, r[j] + rt);
+        let a = (ri * ri - rj * rj + d * d) / (2.0 * d);
+        let h = (ri * ri - a * a).max(0.0).sqrt();
+        let o = add(&add(&p[i], &scale(&ex, a)), &scale(&fy, h));
+        centre[k] = o;
+        let ai = h.atan2(a);
+        let aj = h.atan2(d - a);
+        alpha[k][i] = ai;
+        alpha[k][j] = aj;
+        let phi = PI - ai - aj;
+        meniscus_arc[k] = rt * phi;
+        let ui = unit(&sub(&o, &p[i]));
+        let uj = unit(&sub(&o, &p[j]));
+        meniscus_pull[k] = scale(&unit(&add(&ui, &uj)), 2.0 * rt * (0.5 * phi).sin());
+        corner_area[k] =
+            (0.5 * d * h - 0.5 * phi * rt * rt - 0.5 * ai * r[i] * r[i] - 0.5 * aj * r[j] * r[j])
+                .max(0.0);
+    }
+    let mut solid_arc = [0.0; 3];
+    let mut solid_pull = [[0.0; 3]; 3];
+    let mut clamped = false;
+    let mut s_void = 0.5 * norm(&cross(&sub(&p[1], &p[0]), &sub(&p[2], &p[0])));
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let theta = angle_between(&sub(&p[i], &p[k]), &sub(&p[j], &p[k]));
+        s_void -= 0.5 * theta * r[k] * r[k];
+        // Grain k touches corner j (menisus k–i) and corner i (meniscus k–j).
+        let psi = theta - alpha[j][k] - alpha[i][k];
+        if psi <= 0.0 {
+            clamped |= psi < 0.0;
+            continue;
+        }
+        solid_arc[k] = r[k] * psi;
+        let ua = unit(&sub(&centre[j], &p[k]));
+        let ub = unit(&sub(&centre[i], &p[k]));
+        solid_pull[k] = scale(&unit(&add(&ua, &ub)), 2.0 * r[k] * (0.5 * psi).sin());
+    }
+    ContactLoop {
+        solid_arc,
+        solid_pull,
+        meniscus_arc,
+        meniscus_pull,
+        corner_area,
+        s_nw: s_void - corner_area.iter().sum::<f64>(),
+        clamped,
+    }
+}
+
+/// The per-network part of the exact profile.
+#[derive(Clone, Debug)]
+pub struct ExactForces<'a> {
+    net: &'a PoreNetwork,
+    packing: &'a Packing,
+    walls: Walls,
+    centers: Vec<Vec3>,
+    /// Wetted-surface unit force vectors per cell.
+    pub unit: Vec<[Vec3; 4]>,
+}
+
+/// The contribution of one throat: (body, force) for up to 3 bodies.
+type ThroatForces = [(u32, Vec3); 3];
+
+impl<'a> ExactForces<'a> {
+    /// Precomputes the wetted-surface unit vectors of `net` (built from `packing`).
+    pub fn new(net: &'a PoreNetwork, packing: &'a Packing) -> Result<Self, ForcesError> {
+        super::check_network(net, packing)?;
+        let walls = net.walls.ok_or(ForcesError::NoWalls)?;
+        let centers = circumcenters(net, packing)?;
+        let unit = (0..net.n_pores())
+            .into_par_iter()
+            .map(|c| {
+                let cell = cell_vertices(net, &walls, packing, c);
+                let mut u = [[0.0; 3]; 4];
+                for j in 0..4 {
+                    let nb = net.pore_neighbors[c][j];
+                    if nb == INFINITE {
+                        continue;
+                    }
+                    let g = exact_facet(&cell, j, &centers[c], &centers[nb as usize]);
+                    if let CellVertex::Wall(w) = &cell[j] {
+                        let proj = g.area_vector[w.axis].abs();
+                        u[j] = add(&u[j], &scale(&w.normal(), -proj));
+                    }
+                    if g.area > 0.0 {
+                        let n = div(&g.area_vector, g.area);
+                        for (y, &k) in FACET_VERTICES[j].iter().enumerate() {
+                            u[k] = sub(&u[k], &scale(&n, g.cross_sections[y]));
+                        }
+                    }
+                }
+                u
+            })
+            .collect();
+        Ok(ExactForces {
+            net,
+            packing,
+            walls,
+            centers,
+            unit,
+        })
+    }
+
+    /// The forces of `state` (pressures and phases of every pore).
+    pub fn forces(
+        &self,
+        state: &PhaseState,
+        options: &ExactOptions,
+    ) -> Result<ExactOutcome, ForcesError> {
+        let net = self.net;
+        let n_pores = net.n_pores();
+        for (what, len) in [
+            ("pressure", state.pressure.len()),
+            ("non_wetting", state.non_wetting.len()),
+        ] {
+            if len != n_pores {
+                return Err(ForcesError::Length {
+                    what,
+                    len,
+                    expected: n_pores,
+                });
+            }
+        }
+        let mut forces = BodyForces::zero(net.n_spheres);
+        for ((verts, u), &p) in net
+            .pore_vertices
+            .iter()
+            .zip(&self.unit)
+            .zip(&state.pressure)
+        {
+            for k in 0..4 {
+                let f = &mut forces.force[verts[k] as usize];
+                *f = add(f, &scale(&u[k], p));
+            }
+        }
+        let per_throat: Vec<(ThroatForces, InterfaceStats)> = (0..net.n_throats())
+            .into_par_iter()
+            .filter_map(|t| self.throat_tension(t, state, options))
+            .collect();
+        let mut tension = BodyForces::zero(net.n_spheres);
+        let mut stats = InterfaceStats::default();
+        for (contrib, s) in &per_throat {
+            for (b, f) in contrib {
+                let x = &mut tension.force[*b as usize];
+                *x = add(x, f);
+            }
+            stats.interfaces += s.interfaces;
+            stats.msp += s.msp;
+            stats.solid_line_fallback += s.solid_line_fallback;
+            stats.over_pressured += s.over_pressured;
+            stats.clamped_arcs += s.clamped_arcs;
+            stats.same_phase_jumps += s.same_phase_jumps;
+            stats.max_cos_beta = stats.max_cos_beta.max(s.max_cos_beta);
+        }
+        for (f, t) in forces.force.iter_mut().zip(&tension.force) {
+            *f = add(f, t);
+        }
+        Ok(ExactOutcome {
+            forces,
+            tension,
+            stats,
+        })
+    }
+
+    /// The contact-line force of throat `t`, if it carries a pressure jump.
+    fn throat_tension(
+        &self,
+        t: usize,
+        state: &PhaseState,
+        options: &ExactOptions,
+    ) -> Option<(ThroatForces, InterfaceStats)> {
+        let net = self.net;
+        let [a, b] = net.throat_pores[t].map(|x| x as usize);
+        let mut stats = InterfaceStats::default();
+        let (c_n, c_w) = if state.non_wetting[a] != state.non_wetting[b] {
+            stats.interfaces = 1;
+            if state.non_wetting[a] {
+                (a, b)
+            } else {
+                (b, a)
+            }
+        } else if state.pressure[a] != state.pressure[b] {
+            stats.same_phase_jumps = 1;
+            if state.pressure[a] > state.pressure[b] {
+                (a, b)
+            } else {
+                (b, a)
+            }
+        } else {
+            return None;
+        };
+        let dp = state.pressure[c_n] - state.pressure[c_w];
+        let j = (0..4).find(|&j| net.pore_throats[c_n][j] as usize == t)?;
+        let cell = cell_vertices(net, &self.walls, self.packing, c_n);
+        let g = exact_facet(&cell, j, &self.centers[c_n], &self.centers[c_w]);
+        // m̂: from the NW pore towards the W pore (S_j points into the NW pore).
+        let m = scale(&g.area_vector, -1.0 / g.area);
+        let ids = FACET_VERTICES[j].map(|i| net.pore_vertices[c_n][i]);
+        let facet = facet_of(&cell, j);
+        let rt = net.throat_entry_radius[t];
+        let msp_possible = stats.interfaces == 1
+            && options.contact_lines != ContactLines::SolidLines
+            && facet.iter().all(|v| !v.is_wall())
+            && rt > 0.0
+            && rt.is_finite()
+            && g.fluid_area > 0.0;
+        let mut out: ThroatForces = [(ids[0], [0.0; 3]), (ids[1], [0.0; 3]), (ids[2], [0.0; 3])];
+        if msp_possible {
+            let pts = facet.map(|v| v.point());
+            let radii = facet.map(|v| weight(&v).sqrt());
+            let lp = msp_contact_loop(&pts, &radii, rt);
+            let l_eff: f64 = lp.solid_arc.iter().chain(&lp.meniscus_arc).sum();
+            if l_eff > 0.0 {
+                stats.msp = 1;
+                stats.clamped_arcs = lp.clamped as usize;
+                let s_nw = lp.s_nw.clamp(0.0, g.fluid_area);
+                let q = dp * s_nw / l_eff;
+                let gamma = options.surface_tension;
+                stats.max_cos_beta = q / gamma;
+                let g_in = if options.contact_lines == ContactLines::Msp {
+                    if q > gamma {
+                        stats.over_pressured = 1;
+                    }
+                    (gamma * gamma - q * q).max(0.0).sqrt()
+                } else {
+                    0.0
+                };
+                let corners: f64 = lp.corner_area.iter().sum();
+                let rest = g.fluid_area - s_nw;
+                for k in 0..3 {
+                    let f = add(
+                        &scale(&m, q * lp.solid_arc[k]),
+                        &scale(&lp.solid_pull[k], g_in),
+                    );
+                    out[k].1 = add(&out[k].1, &f);
+                    let share = if corners > 0.0 {
+                        rest * lp.corner_area[k] / corners
+                    } else {
+                        rest / 3.0
+                    };
+                    let fc = add(
+                        &scale(&m, q * lp.meniscus_arc[k] + dp * share),
+                        &scale(&lp.meniscus_pull[k], g_in),
+                    );
+                    let half = scale(&fc, 0.5);
+                    let (i, jj) = ((k + 1) % 3, (k + 2) % 3);
+                    out[i].1 = add(&out[i].1, &half);
+                    out[jj].1 = add(&out[jj].1, &half);
+                }
+                return Some((out, stats));
+            }
+        }
+        if stats.interfaces == 1 {
+            stats.solid_line_fallback = 1;
+        }
+        let total: f64 = g.solid_lines.iter().sum();
+        if total > 0.0 {
+            for y in 0..3 {
+                out[y].1 = scale(&m, dp * g.fluid_area * g.solid_lines[y] / total);
+            }
+        }
+        Some((out, stats))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::msp::{msp_yade, MspTriangle};
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn contact_loop_closes_and_matches_msp() {
+        // A throat of three unequal spheres; at the MS-P root the loop's length and NW section
+        // satisfy L = S_NW / r (ΔF = 0).
+        let p = [[0.0, 0.0, 0.0], [2.3, 0.1, 0.0], [1.0, 1.9, 0.2]];
+        let r = [0.9, 1.0, 0.8];
+        let m = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        let lp = msp_contact_loop(&p, &r, m.radius);
+        assert!(!lp.clamped);
+        let l: f64 = lp.solid_arc.iter().chain(&lp.meniscus_arc).sum();
+        let tri = MspTriangle::new(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        // ΔF(r) = L − S_NW/r; our L and S_NW give the same value.
+        assert_relative_eq!(
+            l - lp.s_nw / m.radius,
+            tri.delta_force(m.radius),
+            epsilon = 1e-10 * l
+        );
+        // Yade's bisection stops at 1e-6·r_max: ΔF is small against L there.
+        assert!((l - lp.s_nw / m.radius).abs() < 1e-4 * l);
+        // The loop is closed: the in-plane pulls sum to zero.
+        let mut s = [0.0; 3];
+        for k in 0..3 {
+            s = add(&s, &add(&lp.solid_pull[k], &lp.meniscus_pull[k]));
+        }
+        assert!(norm(&s) < 1e-12 * l, "{s:?}");
+        // The pulls lie in the throat plane.
+        let n = cross(&sub(&p[1], &p[0]), &sub(&p[2], &p[0]));
+        for k in 0..3 {
+            assert!(dot(&lp.solid_pull[k], &n).abs() < 1e-12 * norm(&n));
+        }
+    }
+
+    #[test]
+    fn inscribed_radius_loop_is_a_circle() {
+        // Equal spheres at the corners of an equilateral triangle: at the inscribed radius the
+        // three menisci share the centre and the NW section is the inscribed disc.
+        let h = 3f64.sqrt() / 2.0;
+        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, h, 0.0]];
+        let r = [0.3; 3];
+        let rin = 1.0 / 3f64.sqrt() - 0.3;
+        let lp = msp_contact_loop(&p, &r, rin);
+        let l: f64 = lp.solid_arc.iter().chain(&lp.meniscus_arc).sum();
+        assert_relative_eq!(l, 2.0 * PI * rin, max_relative = 1e-7);
+        assert_relative_eq!(lp.s_nw, PI * rin * rin, max_relative = 1e-7);
+        for a in lp.solid_arc {
+            assert!(a < 1e-7);
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! Fluid forces on grains and walls from a phase state (the pressure of every pore).
+//!
+//! Owns: the per-network force precomputation, the per-state evaluation, the pore pressures of
+//! a drainage state in a chosen gauge, and `forces.csv`. Must not: change the network or the
+//! drainage, move grains (that is the DEM's job), or know about scenes and files beyond
+//! `forces.csv` text.
+//!
+//! Bodies: spheres 0..N−1 (packing order), walls N..N+5 (xmin, xmax, ymin, ymax, zmin, zmax).
+//! A sphere that is not a vertex of the triangulation (hidden) gets a zero force.
+//!
+//! # `yade` profile ([`YadeForces`]) — spec §6, Yade 2023.02a to the bit
+//!
+//! Pressure only. For each cell c at pressure p and each facet j with a finite neighbour,
+//! n̂ = S_j/|S_j| (S_j pointing into c):
+//! 1. vertex j a wall (axis a, inward normal n_w): F_wall −= |S_j,a|·p·n_w;
+//! 2. every facet vertex y: F_y −= p·ratio_j·S_j·ℓ_y/Σℓ (the pressure on the facet's fluid
+//!    area, shared by the solid lines ℓ);
+//! 3. every real facet vertex y: F_y −= p·cs_y·n̂ (the pressure on the grain's patch inside c).
+//!
+//! Precomputed once as per-cell unit force vectors; a state costs one pass over the cells.
+//!
+//! # `exact` profile ([`ExactForces`]) — the seed's Eq. 3
+//!
+//! F_k = ∫_{∂Φ_k} p_n n ds + ∫_{∂Θ_k} p_w n ds + ∫_{∂Γ_k} γ t̂ dl, in the binary pore-phase model
+//! of the paper (every pore entirely W or NW; pendular W in NW pores neglected):
+//!
+//! * **Wetted surfaces.** The part of grain k inside pore c is wetted by c's phase at c's
+//!   pressure. Its force is exactly −p_c·Σ_f cs_k,f·n̂_f over the facets f of c through k (a
+//!   closed-surface identity), with cs the grain's section inside the facet: ½r²θ with the
+//!   angle θ taken towards the wall *planes* (not Yade's far wall centres), minus the circular
+//!   segment beyond the facet's far edge (all three vertices, not only Yade's first). The walls
+//!   carry p_c on their footprint in c (term 1 above, which is exact).
+//! * **Where the interfaces are.** One W–NW interface per throat whose two pores hold
+//!   different phases (an NW pore against a W pore of the W reservoir or of a trapped cluster).
+//!   Its pressure jump is Δp = p_NW − p_W (pc_k, or trapCapP for a trapped cluster). In the
+//!   binary model the interface spans the throat's fluid section A_f = |S| − Σcs, so the
+//!   contact line must hold Δp·A_f towards the W pore (m̂): this is the interface's force
+//!   balance, and what makes the forces on all bodies sum to zero.
+//! * **The contact line, throats of three spheres** ([`ContactLines::Msp`]): the MS-P picture
+//!   at the throat's entry radius r_t (spec §4.2): three pendular W corner menisci, arcs of
+//!   radius r_t in the throat plane tangent to two grains each, and the NW section S_NW(r_t)
+//!   between them. The meniscus meets grain k along its NW–solid arc (r_k·ψ_k, ψ_k = θ_k minus
+//!   the two corner-meniscus angles at k) and meets the corner menisci along their arcs (r_t·φ);
+//!   a corner meniscus passes its pull on to its two grains, half each. Along the whole loop
+//!   (length L_eff = L_ns + L_nw) the tension is γ·t̂ with t̂ = cos β·m̂ + sin β·ν̂ — ν̂ in the
+//!   throat plane, normal to the contact line, into the NW section (zero contact angle: the
+//!   meniscus leaves the solid tangentially, pulling the grain towards the throat centre) —
+//!   and cos β = Δp·S_NW/(γ·L_eff), the slope that balances the jump on S_NW. At entry
+//!   (Δp = γ/r_t, the MS-P root) cos β = 1: the pull is normal to the throat. The jump on the
+//!   corner sections, Δp·(A_f − S_NW), is held by the corner menisci (shared ∝ their areas,
+//!   half to each grain). When Δp·S_NW > γ·L_eff (the meniscus is pushed past its entry
+//!   pressure but held by the body criterion) the normal part is kept and the in-plane part
+//!   is 0 (counted in [`InterfaceStats::over_pressured`]). The contact line is placed on the
+//!   grains' equators in the throat plane (its shift by β off the plane is not modelled).
+//! * **Fallback** (throats with a wall vertex — MS-P with wall planes is not available —,
+//!   r_t ≤ 0, or A_f ≤ 0): Δp·A_f·m̂ shared by the solid lines ℓ_y/Σℓ (Yade's term 2 at that
+//!   throat), normal only; counted in [`InterfaceStats::solid_line_fallback`].
+//!
+//! [`ContactLines::MspNormalOnly`] drops the in-plane pull and [`ContactLines::SolidLines`]
+//! uses the fallback everywhere (it then differs from the `yade` profile only by the exact
+//! wall angles and segments), so a comparison can tell the parts apart.
+
+mod exact;
+mod facet;
+mod pressures;
+mod table;
+mod yade;
+
+pub use exact::{ContactLines, ExactForces, ExactOptions, ExactOutcome, InterfaceStats};
+pub use facet::{
+    area_vector, cross_sections_yade, facet_geometry_yade, overlap_yade, solid_lines_yade,
+    sphere_edge_overlap, weighted_circumcenter, FacetGeometry,
+};
+pub use pressures::{phase_state, Gauge, PhaseState};
+pub use table::{forces_csv, read_forces_csv};
+pub use yade::YadeForces;
+
+use crate::geometry::vec3::{add, norm, Vec3};
+use crate::geometry::CellVertex;
+use crate::network::PoreNetwork;
+use crate::packing::Packing;
+use crate::walls::Walls;
+
+/// What can go wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum ForcesError {
+    #[error("the network has no walls (it was not built by build_network)")]
+    NoWalls,
+    #[error("the packing has {packing} spheres, the network {network}")]
+    PackingMismatch { packing: usize, network: usize },
+    #[error("`{what}` has length {len}, expected {expected}")]
+    Length {
+        what: &'static str,
+        len: usize,
+        expected: usize,
+    },
+    #[error("forces.csv line {line}: {why}")]
+    Csv { line: usize, why: String },
+}
+
+/// The fluid force on every body: spheres 0..N−1, then walls N..N+5.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyForces {
+    pub n_spheres: usize,
+    pub force: Vec<Vec3>,
+}
+
+impl BodyForces {
+    /// All zero, N + 6 bodies.
+    pub fn zero(n_spheres: usize) -> BodyForces {
+        BodyForces {
+            n_spheres,
+            force: vec![[0.0; 3]; n_spheres + 6],
+        }
+    }
+
+    /// The force on sphere `i`.
+    pub fn sphere(&self, i: usize) -> Vec3 {
+        assert!(i < self.n_spheres);
+        self.force[i]
+    }
+
+    /// The force on wall `k` (0..6: xmin, xmax, ymin, ymax, zmin, zmax).
+    pub fn wall(&self, k: usize) -> Vec3 {
+        self.force[self.n_spheres + k]
+    }
+
+    /// Σ over all bodies (walls included), summed in body order.
+    pub fn total(&self) -> Vec3 {
+        self.force.iter().fold([0.0; 3], |s, f| add(&s, f))
+    }
+
+    /// The largest |F| over the bodies (spheres and walls).
+    pub fn max_norm(&self) -> f64 {
+        self.force.iter().map(norm).fold(0.0, f64::max)
+    }
+
+    /// The largest |F| over the spheres.
+    pub fn max_sphere_norm(&self) -> f64 {
+        self.force[..self.n_spheres]
+            .iter()
+            .map(norm)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The four vertices of cell `c` as geometry (spheres from `packing`, walls from `walls`).
+pub(crate) fn cell_vertices(
+    net: &PoreNetwork,
+    walls: &Walls,
+    packing: &Packing,
+    c: usize,
+) -> [CellVertex; 4] {
+    let n = net.n_spheres;
+    net.pore_vertices[c].map(|id| {
+        let id = id as usize;
+        if id >= n {
+            CellVertex::Wall(walls.0[id - n])
+        } else {
+            let p = packing.centers[id];
+            CellVertex::Sphere {
+                center: [p.x, p.y, p.z],
+                radius: packing.radii[id],
+            }
+        }
+    })
+}
+
+pub(crate) fn check_network(net: &PoreNetwork, packing: &Packing) -> Result<(), ForcesError> {
+    if net.walls.is_none() {
+        return Err(ForcesError::NoWalls);
+    }
+    if packing.len() != net.n_spheres {
+        return Err(ForcesError::PackingMismatch {
+            packing: packing.len(),
+            network: net.n_spheres,
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,147 @@
+//! The forces gate: for every reference case with Yade forces (`reference-data/<case>/yade-forces/`,
+//! written by `yade-scripts/forces.py`), the Rust network + drainage of the case's drainage scene
+//! and the `yade`-profile forces at the same steps in the same gauge reproduce Yade's
+//! `fluidForce` of every sphere and wall within `[forces] rel_to_max` of the case's
+//! `tolerances.toml` (|ΔF| relative to the largest |F| of the step).
+
+use std::path::{Path, PathBuf};
+use twophase::compare::{compare_dirs, Tolerances};
+use twophase::forces::{forces_csv, phase_state, read_forces_csv, Gauge, YadeForces};
+use twophase::pipeline::drainage_input;
+
+fn cases() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference-data");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(root)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("yade-forces").is_dir() && p.join("tolerances.toml").is_file())
+        .collect();
+    v.sort();
+    v
+}
+
+/// The drainage scene of a case, from what its provenance recorded of the Yade run (as
+/// `tests/reference_gate.rs`).
+fn drainage_scene(case: &Path) -> twophase::scene::Scene {
+    use twophase::scene::*;
+    let text = std::fs::read_to_string(case.join("provenance.toml")).unwrap();
+    let prov: toml::Value = toml::from_str(&text).unwrap();
+    let d = &prov["drainage"];
+    let f = |k: &str| {
+        d[k].as_float()
+            .unwrap_or_else(|| panic!("{}: drainage.{k}", case.display()))
+    };
+    Scene {
+        packing: case.join("packing.txt"),
+        profile: ProfileChoice::Yade,
+        surface_tension: f("surface_tension"),
+        trapping: d["isPhaseTrapped"].as_bool().unwrap(),
+        body_criterion: true,
+        reservoirs: Default::default(),
+        normalisation: NormalisationSection {
+            length: LengthSpec::Value(f("pc_norm_length")),
+        },
+        schedule: ScheduleSection {
+            start: Some(f("pc_start")),
+            step: Some(f("pc_step")),
+            end: Some(f("pc_end")),
+            length: Some(LengthSpec::Value(f("norm_length"))),
+            ..Default::default()
+        },
+        network: Default::default(),
+        output: OutputSection {
+            plots: false,
+            network: false,
+            wrc: false,
+            pore_states: false,
+            events: false,
+            ..Default::default()
+        },
+    }
+}
+
+/// The steps and gauge Yade recorded.
+fn yade_run(case: &Path) -> (Vec<usize>, Gauge) {
+    let text = std::fs::read_to_string(case.join("yade-forces/run.json")).unwrap();
+    let run: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let steps = run["force_steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_u64().unwrap() as usize)
+        .collect();
+    let gauge = Gauge::from_name(run["gauge"].as_str().unwrap()).unwrap();
+    (steps, gauge)
+}
+
+#[test]
+fn every_network_case_has_yade_forces() {
+    let names: Vec<String> = cases()
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for required in ["loose30", "n1000", "n5000"] {
+        assert!(
+            names.iter().any(|n| n == required),
+            "{required} missing: {names:?}"
+        );
+    }
+}
+
+#[test]
+fn yade_profile_forces_pass_the_gate_on_every_case() {
+    let mut checked = 0;
+    for case in cases() {
+        let out = tempfile::tempdir().unwrap();
+        let scene = drainage_scene(&case);
+        let run = twophase::pipeline::run_scene(&scene, None, out.path()).unwrap();
+        let pr = &run.runs[0];
+        let input = drainage_input(&pr.network, scene.surface_tension, scene.body_criterion);
+        let cache = YadeForces::new(&pr.network, &run.packing).unwrap();
+        let (steps, gauge) = yade_run(&case);
+        let frames: Vec<_> = steps
+            .iter()
+            .map(|&k| {
+                let state = phase_state(&input, &pr.drainage.result, k, gauge);
+                (k, cache.forces(&state.pressure).unwrap())
+            })
+            .collect();
+        let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
+        std::fs::write(out.path().join("forces.csv"), forces_csv(&refs)).unwrap();
+
+        // Direct per-step summary (printed with --nocapture), then the gate.
+        let yade_text = std::fs::read_to_string(case.join("yade-forces/forces.csv")).unwrap();
+        let yade = read_forces_csv(&yade_text, pr.network.n_spheres).unwrap();
+        for ((k, ours), (ky, theirs)) in frames.iter().zip(&yade) {
+            assert_eq!(k, ky);
+            let scale = theirs.max_norm();
+            let (mut worst, mut bit) = (0.0f64, 0usize);
+            for (a, b) in ours.force.iter().zip(&theirs.force) {
+                let d =
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+                worst = worst.max(d / scale);
+                bit += (a == b) as usize;
+            }
+            println!(
+                "{} step {k}: max |ΔF|/max|F| = {worst:.3e}, bit-identical bodies {bit}/{}",
+                case.file_name().unwrap().to_string_lossy(),
+                ours.force.len()
+            );
+        }
+        let tol = Tolerances::from_file(&case.join("tolerances.toml")).unwrap();
+        let agreement = compare_dirs(out.path(), &case.join("yade-forces"), Some(&tol)).unwrap();
+        assert!(
+            agreement.passed(),
+            "{}: {}",
+            case.display(),
+            agreement.to_markdown()
+        );
+        assert!(
+            agreement.gated().any(|(file, _)| file == "forces.csv"),
+            "{}: forces.csv is gated",
+            case.display()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "force references checked: {checked}");
+}
