@@ -60,9 +60,27 @@ fn drainage_scene(case: &Path) -> twophase::scene::Scene {
     }
 }
 
+/// The Yade force directories of a case: `yade-forces` (Yade's example gauge) and any
+/// `yade-forces-*` (other gauges).
+fn force_dirs(case: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(case)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.is_dir()
+                && p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .starts_with("yade-forces")
+        })
+        .collect();
+    v.sort();
+    v
+}
+
 /// The steps and gauge Yade recorded.
-fn yade_run(case: &Path) -> (Vec<usize>, Gauge) {
-    let text = std::fs::read_to_string(case.join("yade-forces/run.json")).unwrap();
+fn yade_run(dir: &Path) -> (Vec<usize>, Gauge) {
+    let text = std::fs::read_to_string(dir.join("run.json")).unwrap();
     let run: serde_json::Value = serde_json::from_str(&text).unwrap();
     let steps = run["force_steps"]
         .as_array()
@@ -98,49 +116,53 @@ fn yade_profile_forces_pass_the_gate_on_every_case() {
         let pr = &run.runs[0];
         let input = drainage_input(&pr.network, scene.surface_tension, scene.body_criterion);
         let cache = YadeForces::new(&pr.network, &run.packing).unwrap();
-        let (steps, gauge) = yade_run(&case);
-        let frames: Vec<_> = steps
-            .iter()
-            .map(|&k| {
-                let state = phase_state(&input, &pr.drainage.result, k, gauge);
-                (k, cache.forces(&state.pressure).unwrap())
-            })
-            .collect();
-        let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
-        std::fs::write(out.path().join("forces.csv"), forces_csv(&refs)).unwrap();
-
-        // Direct per-step summary (printed with --nocapture), then the gate.
-        let yade_text = std::fs::read_to_string(case.join("yade-forces/forces.csv")).unwrap();
-        let yade = read_forces_csv(&yade_text, pr.network.n_spheres).unwrap();
-        for ((k, ours), (ky, theirs)) in frames.iter().zip(&yade) {
-            assert_eq!(k, ky);
-            let scale = theirs.max_norm();
-            let (mut worst, mut bit) = (0.0f64, 0usize);
-            for (a, b) in ours.force.iter().zip(&theirs.force) {
-                let d =
-                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-                worst = worst.max(d / scale);
-                bit += (a == b) as usize;
-            }
-            println!(
-                "{} step {k}: max |ΔF|/max|F| = {worst:.3e}, bit-identical bodies {bit}/{}",
+        for dir in force_dirs(&case) {
+            let name = format!(
+                "{}/{}",
                 case.file_name().unwrap().to_string_lossy(),
-                ours.force.len()
+                dir.file_name().unwrap().to_string_lossy()
+            );
+            let (steps, gauge) = yade_run(&dir);
+            let frames: Vec<_> = steps
+                .iter()
+                .map(|&k| {
+                    let state = phase_state(&input, &pr.drainage.result, k, gauge);
+                    (k, cache.forces(&state.pressure).unwrap())
+                })
+                .collect();
+            let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
+            let ours_dir = out.path().join(dir.file_name().unwrap());
+            std::fs::create_dir_all(&ours_dir).unwrap();
+            std::fs::write(ours_dir.join("forces.csv"), forces_csv(&refs)).unwrap();
+
+            // Per-step summary (printed with --nocapture), then the gate.
+            let yade_text = std::fs::read_to_string(dir.join("forces.csv")).unwrap();
+            let yade = read_forces_csv(&yade_text, pr.network.n_spheres).unwrap();
+            assert_eq!(yade.len(), frames.len(), "{name}");
+            for ((k, ours), (ky, theirs)) in frames.iter().zip(&yade) {
+                assert_eq!(k, ky);
+                let scale = theirs.max_norm();
+                let (mut worst, mut bit) = (0.0f64, 0usize);
+                for (a, b) in ours.force.iter().zip(&theirs.force) {
+                    let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
+                        .sqrt();
+                    worst = worst.max(d / scale);
+                    bit += (a == b) as usize;
+                }
+                println!(
+                    "{name} ({}) step {k}: max |ΔF|/max|F| = {worst:.3e}, bit-identical bodies {bit}/{}",
+                    gauge.name(),
+                    ours.force.len()
+                );
+            }
+            let tol = Tolerances::from_file(&case.join("tolerances.toml")).unwrap();
+            let agreement = compare_dirs(&ours_dir, &dir, Some(&tol)).unwrap();
+            assert!(agreement.passed(), "{name}: {}", agreement.to_markdown());
+            assert!(
+                agreement.gated().any(|(file, _)| file == "forces.csv"),
+                "{name}: forces.csv is gated"
             );
         }
-        let tol = Tolerances::from_file(&case.join("tolerances.toml")).unwrap();
-        let agreement = compare_dirs(out.path(), &case.join("yade-forces"), Some(&tol)).unwrap();
-        assert!(
-            agreement.passed(),
-            "{}: {}",
-            case.display(),
-            agreement.to_markdown()
-        );
-        assert!(
-            agreement.gated().any(|(file, _)| file == "forces.csv"),
-            "{}: forces.csv is gated",
-            case.display()
-        );
         checked += 1;
     }
     assert!(checked >= 3, "force references checked: {checked}");

@@ -51,7 +51,8 @@ pub struct InterfaceStats {
     pub solid_line_fallback: usize,
     /// MS-P throats with Δp·S_NW > γ·L_eff (no in-plane part).
     pub over_pressured: usize,
-    /// MS-P throats where two corner menisci overlap on a grain (its NW–solid arc set to 0).
+    /// MS-P throats where two corner menisci overlap on a grain (a signed, negative NW–solid
+    /// arc, as in MS-P's L_ns).
     pub clamped_arcs: usize,
     /// Throats between two pores of the same phase at different pressures (a pressure jump
     /// without an interface; shared by the solid lines as Yade does). 0 in primary drainage.
@@ -177,7 +178,8 @@ pub fn exact_facet(cell: &[CellVertex; 4], j: usize, c_cell: &Vec3, c_nb: &Vec3)
 /// geometry, in the throat plane).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLoop {
-    /// Per grain k (facet order): length r_k·ψ_k of its NW–solid arc (0 when clamped).
+    /// Per grain k (facet order): length r_k·ψ_k of its NW–solid arc (signed: < 0 when the
+    /// grain's two corner menisci overlap on it, as in MS-P's L_ns).
     pub solid_arc: [f64; 3],
     /// Per grain k: ∫ν̂ dl over its NW–solid arc (in-plane, away from the grain).
     pub solid_pull: [Vec3; 3],
@@ -185,11 +187,12 @@ pub struct ContactLoop {
     pub meniscus_arc: [f64; 3],
     /// Per corner k: ∫ν̂ dl over its arc (in-plane, into the NW section).
     pub meniscus_pull: [Vec3; 3],
-    /// Per corner k: the W corner section sw (≥ 0).
+    /// Per corner k: the W corner section sw, MS-P's formula (< 0 when the meniscus arc
+    /// bulges past the triangle edge, as at a gap barely bridged).
     pub corner_area: [f64; 3],
     /// S_NW = (triangle − Σ½r²θ) − Σsw, as MS-P (may be < 0 for a degenerate r_t).
     pub s_nw: f64,
-    /// A grain's two corner menisci overlap (ψ_k < 0).
+    /// A grain's two corner menisci overlap (some ψ_k < 0).
     pub clamped: bool,
 }
 
@@ -199,38 +202,42 @@ fn unit(v: &Vec3) -> Vec3 {
 
 /// The contact loop of the throat (p_k, r_k), k = 0..3, at meniscus radius `rt` > 0.
 pub fn msp_contact_loop(p: &[Vec3; 3], r: &[f64; 3], rt: f64) -> ContactLoop {
-    // Corner k: meniscus between grains i = k+1 and j = k+2 (mod 3), centre on k's side.
-    let mut centre = [[0.0; 3]; 3];
-    // alpha[k][g]: angle at grain g between the edge to the other corner grain and the
-    // direction to corner k's meniscus centre (0 when g is not a grain of corner k).
+    // alpha[k][g]: for corner k (the meniscus between grains i = k+1 and j = k+2, mod 3, its
+    // centre O on k's side of edge ij), the angle at grain g ∈ {i, j} between the edge and the
+    // direction to O. Directions are built from angles in local frames, so that a semicircular
+    // meniscus (a gap just bridged, φ = π) stays well defined.
     let mut alpha = [[0.0; 3]; 3];
     let mut meniscus_arc = [0.0; 3];
     let mut meniscus_pull = [[0.0; 3]; 3];
     let mut corner_area = [0.0; 3];
-    for k in 0..3 {
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let e = sub(&p[j], &p[i]);
+    // In-plane unit vector at `p[from]` perpendicular to the edge towards `p[to]`, pointing
+    // towards `p[third]`.
+    let frame = |from: usize, to: usize, third: usize| -> (Vec3, Vec3, f64) {
+        let e = sub(&p[to], &p[from]);
         let d = norm(&e);
         let ex = div(&e, d);
-        let pk = sub(&p[k], &p[i]);
-        let fy = unit(&sub(&pk, &scale(&ex, dot(&pk, &ex))));
+        let q = sub(&p[third], &p[from]);
+        let fy = unit(&sub(&q, &scale(&ex, dot(&q, &ex))));
+        (ex, fy, d)
+    };
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (ex, fy, d) = frame(i, j, k);
         let (ri, rj) = (r[i] + rt, r[j] + rt);
         let a = (ri * ri - rj * rj + d * d) / (2.0 * d);
         let h = (ri * ri - a * a).max(0.0).sqrt();
-        let o = add(&add(&p[i], &scale(&ex, a)), &scale(&fy, h));
-        centre[k] = o;
         let ai = h.atan2(a);
         let aj = h.atan2(d - a);
         alpha[k][i] = ai;
         alpha[k][j] = aj;
         let phi = PI - ai - aj;
         meniscus_arc[k] = rt * phi;
-        let ui = unit(&sub(&o, &p[i]));
-        let uj = unit(&sub(&o, &p[j]));
-        meniscus_pull[k] = scale(&unit(&add(&ui, &uj)), 2.0 * rt * (0.5 * phi).sin());
+        // ∫ν̂ dl: from the arc towards O, 2·r_t·sin(φ/2) along the bisector of the angle at O.
+        let delta = 0.5 * (ai - aj);
+        let towards_o = add(&scale(&ex, -delta.sin()), &scale(&fy, delta.cos()));
+        meniscus_pull[k] = scale(&towards_o, 2.0 * rt * (0.5 * phi).sin());
         corner_area[k] =
-            (0.5 * d * h - 0.5 * phi * rt * rt - 0.5 * ai * r[i] * r[i] - 0.5 * aj * r[j] * r[j])
-                .max(0.0);
+            0.5 * d * h - 0.5 * phi * rt * rt - 0.5 * ai * r[i] * r[i] - 0.5 * aj * r[j] * r[j];
     }
     let mut solid_arc = [0.0; 3];
     let mut solid_pull = [[0.0; 3]; 3];
@@ -238,18 +245,20 @@ pub fn msp_contact_loop(p: &[Vec3; 3], r: &[f64; 3], rt: f64) -> ContactLoop {
     let mut s_void = 0.5 * norm(&cross(&sub(&p[1], &p[0]), &sub(&p[2], &p[0])));
     for k in 0..3 {
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (ex, fy, _) = frame(k, i, j);
         let theta = angle_between(&sub(&p[i], &p[k]), &sub(&p[j], &p[k]));
         s_void -= 0.5 * theta * r[k] * r[k];
-        // Grain k touches corner j (menisus k–i) and corner i (meniscus k–j).
-        let psi = theta - alpha[j][k] - alpha[i][k];
-        if psi <= 0.0 {
-            clamped |= psi < 0.0;
-            continue;
-        }
+        // Grain k touches corner j (the meniscus k–i, at angle alpha[j][k] from edge k→i) and
+        // corner i (the meniscus k–j, at alpha[i][k] from edge k→j).
+        let (from_ki, from_kj) = (alpha[j][k], alpha[i][k]);
+        // ψ < 0: the two corner menisci overlap on grain k; the arc is then signed, as in
+        // MS-P's L_ns (the loop stays closed as a signed path).
+        let psi = theta - from_ki - from_kj;
+        clamped |= psi < 0.0;
         solid_arc[k] = r[k] * psi;
-        let ua = unit(&sub(&centre[j], &p[k]));
-        let ub = unit(&sub(&centre[i], &p[k]));
-        solid_pull[k] = scale(&unit(&add(&ua, &ub)), 2.0 * r[k] * (0.5 * psi).sin());
+        let mid = 0.5 * (from_ki + theta - from_kj);
+        let away = add(&scale(&ex, mid.cos()), &scale(&fy, mid.sin()));
+        solid_pull[k] = scale(&away, 2.0 * r[k] * (0.5 * psi).sin());
     }
     ContactLoop {
         solid_arc,
@@ -440,19 +449,17 @@ impl<'a> ExactForces<'a> {
                 } else {
                     0.0
                 };
+                // The jump on the rest of the section, A_f − S_NW = Σsw + (segments, clamping),
+                // is held by the corner menisci: each its own sw plus an equal part of the rest.
                 let corners: f64 = lp.corner_area.iter().sum();
-                let rest = g.fluid_area - s_nw;
+                let extra = (g.fluid_area - s_nw - corners) / 3.0;
                 for k in 0..3 {
                     let f = add(
                         &scale(&m, q * lp.solid_arc[k]),
                         &scale(&lp.solid_pull[k], g_in),
                     );
                     out[k].1 = add(&out[k].1, &f);
-                    let share = if corners > 0.0 {
-                        rest * lp.corner_area[k] / corners
-                    } else {
-                        rest / 3.0
-                    };
+                    let share = lp.corner_area[k] + extra;
                     let fc = add(
                         &scale(&m, q * lp.meniscus_arc[k] + dp * share),
                         &scale(&lp.meniscus_pull[k], g_in),
@@ -470,8 +477,8 @@ impl<'a> ExactForces<'a> {
         }
         let total: f64 = g.solid_lines.iter().sum();
         if total > 0.0 {
-            for y in 0..3 {
-                out[y].1 = scale(&m, dp * g.fluid_area * g.solid_lines[y] / total);
+            for (o, l) in out.iter_mut().zip(&g.solid_lines) {
+                o.1 = scale(&m, dp * g.fluid_area * l / total);
             }
         }
         Some((out, stats))
@@ -481,7 +488,7 @@ impl<'a> ExactForces<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::msp::{msp_yade, MspTriangle};
+    use crate::geometry::msp::{msp_yade, MspBranch, MspTriangle};
     use approx::assert_relative_eq;
 
     #[test]
@@ -489,8 +496,9 @@ mod tests {
         // A throat of three unequal spheres; at the MS-P root the loop's length and NW section
         // satisfy L = S_NW / r (ΔF = 0).
         let p = [[0.0, 0.0, 0.0], [2.3, 0.1, 0.0], [1.0, 1.9, 0.2]];
-        let r = [0.9, 1.0, 0.8];
+        let r = [1.05, 1.1, 0.95];
         let m = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        assert_eq!(m.branch, MspBranch::Bisect);
         let lp = msp_contact_loop(&p, &r, m.radius);
         assert!(!lp.clamped);
         let l: f64 = lp.solid_arc.iter().chain(&lp.meniscus_arc).sum();

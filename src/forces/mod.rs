@@ -39,26 +39,39 @@
 //! * **The contact line, throats of three spheres** ([`ContactLines::Msp`]): the MS-P picture
 //!   at the throat's entry radius r_t (spec §4.2): three pendular W corner menisci, arcs of
 //!   radius r_t in the throat plane tangent to two grains each, and the NW section S_NW(r_t)
-//!   between them. The meniscus meets grain k along its NW–solid arc (r_k·ψ_k, ψ_k = θ_k minus
-//!   the two corner-meniscus angles at k) and meets the corner menisci along their arcs (r_t·φ);
-//!   a corner meniscus passes its pull on to its two grains, half each. Along the whole loop
-//!   (length L_eff = L_ns + L_nw) the tension is γ·t̂ with t̂ = cos β·m̂ + sin β·ν̂ — ν̂ in the
-//!   throat plane, normal to the contact line, into the NW section (zero contact angle: the
-//!   meniscus leaves the solid tangentially, pulling the grain towards the throat centre) —
-//!   and cos β = Δp·S_NW/(γ·L_eff), the slope that balances the jump on S_NW. At entry
-//!   (Δp = γ/r_t, the MS-P root) cos β = 1: the pull is normal to the throat. The jump on the
-//!   corner sections, Δp·(A_f − S_NW), is held by the corner menisci (shared ∝ their areas,
-//!   half to each grain). When Δp·S_NW > γ·L_eff (the meniscus is pushed past its entry
-//!   pressure but held by the body criterion) the normal part is kept and the in-plane part
-//!   is 0 (counted in [`InterfaceStats::over_pressured`]). The contact line is placed on the
-//!   grains' equators in the throat plane (its shift by β off the plane is not modelled).
+//!   between them ([`msp_contact_loop`]). The meniscus meets grain k along its NW–solid arc
+//!   (r_k·ψ_k, ψ_k = θ_k minus the two corner-meniscus angles at k) and meets the corner
+//!   menisci along their arcs (r_t·φ); a corner meniscus passes its pull on to its two grains,
+//!   half each. Along the whole loop (length L_eff = L_ns + L_nw, MS-P's L) the tension is
+//!   γ·t̂ with t̂ = cos β·m̂ + sin β·ν̂ — ν̂ in the throat plane, normal to the contact line,
+//!   into the NW section (zero contact angle: the meniscus leaves the solid tangentially and
+//!   pulls the grain towards the throat centre) — and cos β = Δp·S_NW/(γ·L_eff), the slope that
+//!   balances the jump on S_NW. At entry (Δp = γ/r_t at an MS-P root) cos β = 1: the pull is
+//!   normal to the throat. The jump on the rest of the section, Δp·(A_f − S_NW), is held by the
+//!   corner menisci (each its MS-P corner area sw plus an equal part of the remainder, half to
+//!   each grain). When Δp·S_NW > γ·L_eff (the meniscus is pushed past its entry pressure but
+//!   held, e.g. by the body criterion or against a reservoir cell that never drains) the
+//!   normal part is kept and the in-plane part is 0 ([`InterfaceStats::over_pressured`]).
+//!   Where a grain's two corner menisci overlap (ψ_k < 0, about 12 % of n1000's throats at
+//!   r_t, mostly gap-branch throats) its arc is signed, exactly as in MS-P's L_ns, so L_eff and
+//!   S_NW are MS-P's and the loop stays closed ([`InterfaceStats::clamped_arcs`]).
+//!   Approximations: the contact line is placed on the grains' equators in the throat plane;
+//!   its shift by β towards the NW side, which would shorten the grain arcs by about cos β, is
+//!   not modelled, so the in-plane pull at small Δp/pc_entry is an upper bound.
 //! * **Fallback** (throats with a wall vertex — MS-P with wall planes is not available —,
 //!   r_t ≤ 0, or A_f ≤ 0): Δp·A_f·m̂ shared by the solid lines ℓ_y/Σℓ (Yade's term 2 at that
 //!   throat), normal only; counted in [`InterfaceStats::solid_line_fallback`].
 //!
 //! [`ContactLines::MspNormalOnly`] drops the in-plane pull and [`ContactLines::SolidLines`]
 //! uses the fallback everywhere (it then differs from the `yade` profile only by the exact
-//! wall angles and segments), so a comparison can tell the parts apart.
+//! wall angles and segments: ≤ 1e-3 of the largest sphere force on n1000), so a comparison
+//! can tell the parts apart (`tests/forces_exact.rs`).
+//!
+//! Both profiles: a uniform pressure p gives zero force on every sphere and −p·A_k·n_k on wall
+//! k; a gauge shift changes only the walls. The sum over all bodies is zero for every state in
+//! the `exact` profile; in the `yade` profile only where no interface lies on a facet with
+//! Yade's overlap term S0 (S0 enters the fluid area but not the cross-sections, so a cell's
+//! unit vectors no longer sum to zero): on loose30 at step 0, Σ F = 7e-5 of the largest force.
 
 mod exact;
 mod facet;
@@ -66,7 +79,10 @@ mod pressures;
 mod table;
 mod yade;
 
-pub use exact::{ContactLines, ExactForces, ExactOptions, ExactOutcome, InterfaceStats};
+pub use exact::{
+    exact_facet, msp_contact_loop, ContactLines, ContactLoop, ExactFacet, ExactForces,
+    ExactOptions, ExactOutcome, InterfaceStats,
+};
 pub use facet::{
     area_vector, cross_sections_yade, facet_geometry_yade, overlap_yade, solid_lines_yade,
     sphere_edge_overlap, weighted_circumcenter, FacetGeometry,
