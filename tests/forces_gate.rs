@@ -106,64 +106,81 @@ fn every_network_case_has_yade_forces() {
     }
 }
 
+/// Runs the Rust network, drainage and `yade`-profile forces of `case` and gates them against
+/// every Yade force directory of the case.
+fn check_case(case: &Path) {
+    let out = tempfile::tempdir().unwrap();
+    let scene = drainage_scene(case);
+    let run = twophase::pipeline::run_scene(&scene, None, out.path()).unwrap();
+    let pr = &run.runs[0];
+    let input = drainage_input(&pr.network, scene.surface_tension, scene.body_criterion);
+    let cache = YadeForces::new(&pr.network, &run.packing).unwrap();
+    for dir in force_dirs(case) {
+        let name = format!(
+            "{}/{}",
+            case.file_name().unwrap().to_string_lossy(),
+            dir.file_name().unwrap().to_string_lossy()
+        );
+        let (steps, gauge) = yade_run(&dir);
+        let frames: Vec<_> = steps
+            .iter()
+            .map(|&k| {
+                let state = phase_state(&input, &pr.drainage.result, k, gauge);
+                (k, cache.forces(&state.pressure).unwrap())
+            })
+            .collect();
+        let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
+        let ours_dir = out.path().join(dir.file_name().unwrap());
+        std::fs::create_dir_all(&ours_dir).unwrap();
+        std::fs::write(ours_dir.join("forces.csv"), forces_csv(&refs)).unwrap();
+
+        // Per-step summary (printed with --nocapture), then the gate.
+        let yade_text = std::fs::read_to_string(dir.join("forces.csv")).unwrap();
+        let yade = read_forces_csv(&yade_text, pr.network.n_spheres).unwrap();
+        assert_eq!(yade.len(), frames.len(), "{name}");
+        for ((k, ours), (ky, theirs)) in frames.iter().zip(&yade) {
+            assert_eq!(k, ky);
+            let scale = theirs.max_norm();
+            let (mut worst, mut bit) = (0.0f64, 0usize);
+            for (a, b) in ours.force.iter().zip(&theirs.force) {
+                let d =
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+                worst = worst.max(d / scale);
+                bit += (a == b) as usize;
+            }
+            println!(
+                "{name} ({}) step {k}: max |ΔF|/max|F| = {worst:.3e}, bit-identical bodies {bit}/{}",
+                gauge.name(),
+                ours.force.len()
+            );
+        }
+        let tol = Tolerances::from_file(&case.join("tolerances.toml")).unwrap();
+        let agreement = compare_dirs(&ours_dir, &dir, Some(&tol)).unwrap();
+        assert!(agreement.passed(), "{name}: {}", agreement.to_markdown());
+        assert!(
+            agreement.gated().any(|(file, _)| file == "forces.csv"),
+            "{name}: forces.csv is gated"
+        );
+    }
+}
+
 #[test]
 fn yade_profile_forces_pass_the_gate_on_every_case() {
     let mut checked = 0;
     for case in cases() {
-        let out = tempfile::tempdir().unwrap();
-        let scene = drainage_scene(&case);
-        let run = twophase::pipeline::run_scene(&scene, None, out.path()).unwrap();
-        let pr = &run.runs[0];
-        let input = drainage_input(&pr.network, scene.surface_tension, scene.body_criterion);
-        let cache = YadeForces::new(&pr.network, &run.packing).unwrap();
-        for dir in force_dirs(&case) {
-            let name = format!(
-                "{}/{}",
-                case.file_name().unwrap().to_string_lossy(),
-                dir.file_name().unwrap().to_string_lossy()
-            );
-            let (steps, gauge) = yade_run(&dir);
-            let frames: Vec<_> = steps
-                .iter()
-                .map(|&k| {
-                    let state = phase_state(&input, &pr.drainage.result, k, gauge);
-                    (k, cache.forces(&state.pressure).unwrap())
-                })
-                .collect();
-            let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
-            let ours_dir = out.path().join(dir.file_name().unwrap());
-            std::fs::create_dir_all(&ours_dir).unwrap();
-            std::fs::write(ours_dir.join("forces.csv"), forces_csv(&refs)).unwrap();
-
-            // Per-step summary (printed with --nocapture), then the gate.
-            let yade_text = std::fs::read_to_string(dir.join("forces.csv")).unwrap();
-            let yade = read_forces_csv(&yade_text, pr.network.n_spheres).unwrap();
-            assert_eq!(yade.len(), frames.len(), "{name}");
-            for ((k, ours), (ky, theirs)) in frames.iter().zip(&yade) {
-                assert_eq!(k, ky);
-                let scale = theirs.max_norm();
-                let (mut worst, mut bit) = (0.0f64, 0usize);
-                for (a, b) in ours.force.iter().zip(&theirs.force) {
-                    let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
-                        .sqrt();
-                    worst = worst.max(d / scale);
-                    bit += (a == b) as usize;
-                }
-                println!(
-                    "{name} ({}) step {k}: max |ΔF|/max|F| = {worst:.3e}, bit-identical bodies {bit}/{}",
-                    gauge.name(),
-                    ours.force.len()
-                );
-            }
-            let tol = Tolerances::from_file(&case.join("tolerances.toml")).unwrap();
-            let agreement = compare_dirs(&ours_dir, &dir, Some(&tol)).unwrap();
-            assert!(agreement.passed(), "{name}: {}", agreement.to_markdown());
-            assert!(
-                agreement.gated().any(|(file, _)| file == "forces.csv"),
-                "{name}: forces.csv is gated"
-            );
-        }
+        check_case(&case);
         checked += 1;
     }
     assert!(checked >= 3, "force references checked: {checked}");
+}
+
+/// The same gate on a case folder outside `reference-data/` (e.g. the 40k benchmark packing,
+/// whose Yade run uses the walls-first layout): `FORCES_CASE=DIR cargo test --release --test
+/// forces_gate -- --ignored --nocapture`. DIR holds `packing.txt`, `provenance.toml` (with the
+/// `[drainage]` section), `tolerances.toml` and `yade-forces/`.
+#[test]
+#[ignore]
+fn yade_profile_forces_pass_the_gate_on_an_extra_case() {
+    let dir = std::env::var("FORCES_CASE").expect("FORCES_CASE=DIR");
+    check_case(Path::new(&dir));
 }

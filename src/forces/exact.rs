@@ -17,7 +17,6 @@ use crate::geometry::CellVertex;
 use crate::network::{PoreNetwork, FACET_VERTICES};
 use crate::packing::Packing;
 use crate::triangulation::INFINITE;
-use crate::walls::Walls;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -271,23 +270,111 @@ pub fn msp_contact_loop(p: &[Vec3; 3], r: &[f64; 3], rt: f64) -> ContactLoop {
     }
 }
 
-/// The per-network part of the exact profile.
-#[derive(Clone, Debug)]
-pub struct ExactForces<'a> {
-    net: &'a PoreNetwork,
-    packing: &'a Packing,
-    walls: Walls,
-    centers: Vec<Vec3>,
-    /// Wetted-surface unit force vectors per cell.
-    pub unit: Vec<[Vec3; 4]>,
+/// The state-independent part of one throat's contact-line force, seen with the NW phase in
+/// pore `throat_pores[t][0]` (the other orientation flips the normal parts only).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThroatTension {
+    /// The facet's three bodies (facet order of pore `throat_pores[t][0]`).
+    pub bodies: [u32; 3],
+    /// Unit normal of the throat from pore `throat_pores[t][0]` towards pore `[1]`.
+    pub normal: Vec3,
+    /// MS-P loop: normal force on each body per unit Δp, along the normal from NW to W
+    /// (κ·arc lengths plus the corner shares).
+    pub normal_coeff: [f64; 3],
+    /// MS-P loop: ∫ν̂ dl per body (in the throat plane; times γ·sin β).
+    pub pull: [Vec3; 3],
+    /// MS-P loop: κ = S_NW/L_eff, so that γ·cos β = Δp·κ.
+    pub kappa: f64,
+    /// Solid-line sharing: A_f·ℓ_y/Σℓ per body (0 when Σℓ = 0).
+    pub solid_line_coeff: [f64; 3],
+    /// The MS-P loop applies (three spheres, r_t > 0, A_f > 0, L_eff > 0).
+    pub msp: bool,
+    /// Some grain's two corner menisci overlap (a signed arc).
+    pub signed_arc: bool,
 }
 
-/// The contribution of one throat: (body, force) for up to 3 bodies.
-type ThroatForces = [(u32, Vec3); 3];
+impl ThroatTension {
+    fn new(
+        facet: &[CellVertex; 3],
+        bodies: [u32; 3],
+        g: &ExactFacet,
+        entry_radius: f64,
+    ) -> ThroatTension {
+        let normal = scale(&g.area_vector, -1.0 / g.area);
+        let total: f64 = g.solid_lines.iter().sum();
+        let solid_line_coeff = if total > 0.0 {
+            g.solid_lines.map(|l| g.fluid_area * l / total)
+        } else {
+            [0.0; 3]
+        };
+        let mut t = ThroatTension {
+            bodies,
+            normal,
+            normal_coeff: [0.0; 3],
+            pull: [[0.0; 3]; 3],
+            kappa: 0.0,
+            solid_line_coeff,
+            msp: false,
+            signed_arc: false,
+        };
+        let candidate = facet.iter().all(|v| !v.is_wall())
+            && entry_radius > 0.0
+            && entry_radius.is_finite()
+            && g.fluid_area > 0.0;
+        if !candidate {
+            return t;
+        }
+        let pts = facet.map(|v| v.point());
+        let radii = facet.map(|v| weight(&v).sqrt());
+        let lp = msp_contact_loop(&pts, &radii, entry_radius);
+        let l_eff: f64 = lp.solid_arc.iter().chain(&lp.meniscus_arc).sum();
+        if l_eff <= 0.0 || !l_eff.is_finite() {
+            return t;
+        }
+        let s_nw = lp.s_nw.clamp(0.0, g.fluid_area);
+        let kappa = s_nw / l_eff;
+        // The jump on the rest of the section, A_f − S_NW = Σsw + (segments, clamping), is
+        // held by the corner menisci: each its own sw plus an equal part of the remainder.
+        let corners: f64 = lp.corner_area.iter().sum();
+        let extra = (g.fluid_area - s_nw - corners) / 3.0;
+        for k in 0..3 {
+            t.normal_coeff[k] += kappa * lp.solid_arc[k];
+            t.pull[k] = add(&t.pull[k], &lp.solid_pull[k]);
+            let corner = kappa * lp.meniscus_arc[k] + lp.corner_area[k] + extra;
+            let half_pull = scale(&lp.meniscus_pull[k], 0.5);
+            for g in [(k + 1) % 3, (k + 2) % 3] {
+                t.normal_coeff[g] += 0.5 * corner;
+                t.pull[g] = add(&t.pull[g], &half_pull);
+            }
+        }
+        t.kappa = kappa;
+        t.msp = true;
+        t.signed_arc = lp.clamped;
+        t
+    }
+}
 
-impl<'a> ExactForces<'a> {
-    /// Precomputes the wetted-surface unit vectors of `net` (built from `packing`).
-    pub fn new(net: &'a PoreNetwork, packing: &'a Packing) -> Result<Self, ForcesError> {
+/// The per-network part of the exact profile: wetted-surface unit vectors per cell and the
+/// state-independent contact-line geometry per throat. Plain data, built once.
+#[derive(Clone, Debug, Default)]
+pub struct ExactForces {
+    /// N: spheres are bodies 0..N−1, walls N..N+5.
+    pub n_spheres: usize,
+    /// Vertex ids of each cell (storage order).
+    pub pore_vertices: Vec<[u32; 4]>,
+    /// The two pores of each throat.
+    pub throat_pores: Vec<[u32; 2]>,
+    /// Wetted-surface unit force vectors per cell (terms 1 and 3, exact wall angles and
+    /// segments).
+    pub unit: Vec<[Vec3; 4]>,
+    /// Per throat.
+    pub throats: Vec<ThroatTension>,
+}
+
+impl ExactForces {
+    /// Precomputes the exact profile of `net` (built from `packing`). O(cells + throats),
+    /// parallel.
+    pub fn new(net: &PoreNetwork, packing: &Packing) -> Result<Self, ForcesError> {
         super::check_network(net, packing)?;
         let walls = net.walls.ok_or(ForcesError::NoWalls)?;
         let centers = circumcenters(net, packing)?;
@@ -316,23 +403,35 @@ impl<'a> ExactForces<'a> {
                 u
             })
             .collect();
+        let throats = (0..net.n_throats())
+            .into_par_iter()
+            .map(|t| {
+                let [a, b] = net.throat_pores[t].map(|x| x as usize);
+                let j = (0..4)
+                    .find(|&j| net.pore_throats[a][j] as usize == t)
+                    .expect("pore_throats lists every throat of a pore");
+                let cell = cell_vertices(net, &walls, packing, a);
+                let g = exact_facet(&cell, j, &centers[a], &centers[b]);
+                let bodies = FACET_VERTICES[j].map(|i| net.pore_vertices[a][i]);
+                ThroatTension::new(&facet_of(&cell, j), bodies, &g, net.throat_entry_radius[t])
+            })
+            .collect();
         Ok(ExactForces {
-            net,
-            packing,
-            walls,
-            centers,
+            n_spheres: net.n_spheres,
+            pore_vertices: net.pore_vertices.clone(),
+            throat_pores: net.throat_pores.clone(),
             unit,
+            throats,
         })
     }
 
-    /// The forces of `state` (pressures and phases of every pore).
+    /// The forces of `state` (pressures and phases of every pore). O(cells + throats).
     pub fn forces(
         &self,
         state: &PhaseState,
         options: &ExactOptions,
     ) -> Result<ExactOutcome, ForcesError> {
-        let net = self.net;
-        let n_pores = net.n_pores();
+        let n_pores = self.unit.len();
         for (what, len) in [
             ("pressure", state.pressure.len()),
             ("non_wetting", state.non_wetting.len()),
@@ -345,8 +444,8 @@ impl<'a> ExactForces<'a> {
                 });
             }
         }
-        let mut forces = BodyForces::zero(net.n_spheres);
-        for ((verts, u), &p) in net
+        let mut forces = BodyForces::zero(self.n_spheres);
+        for ((verts, u), &p) in self
             .pore_vertices
             .iter()
             .zip(&self.unit)
@@ -357,24 +456,61 @@ impl<'a> ExactForces<'a> {
                 *f = add(f, &scale(&u[k], p));
             }
         }
-        let per_throat: Vec<(ThroatForces, InterfaceStats)> = (0..net.n_throats())
-            .into_par_iter()
-            .filter_map(|t| self.throat_tension(t, state, options))
-            .collect();
-        let mut tension = BodyForces::zero(net.n_spheres);
+        let gamma = options.surface_tension;
+        let mut tension = BodyForces::zero(self.n_spheres);
         let mut stats = InterfaceStats::default();
-        for (contrib, s) in &per_throat {
-            for (b, f) in contrib {
-                let x = &mut tension.force[*b as usize];
-                *x = add(x, f);
+        for (pores, tt) in self.throat_pores.iter().zip(&self.throats) {
+            let [a, b] = pores.map(|x| x as usize);
+            let (nw_is_a, interface) = if state.non_wetting[a] != state.non_wetting[b] {
+                (state.non_wetting[a], true)
+            } else if state.pressure[a] != state.pressure[b] {
+                (state.pressure[a] > state.pressure[b], false)
+            } else {
+                continue;
+            };
+            let dp = (state.pressure[a] - state.pressure[b]).abs();
+            // m̂: from the NW pore towards the W pore.
+            let m = if nw_is_a {
+                tt.normal
+            } else {
+                scale(&tt.normal, -1.0)
+            };
+            let use_msp = interface && tt.msp && options.contact_lines != ContactLines::SolidLines;
+            if interface {
+                stats.interfaces += 1;
+            } else {
+                stats.same_phase_jumps += 1;
             }
-            stats.interfaces += s.interfaces;
-            stats.msp += s.msp;
-            stats.solid_line_fallback += s.solid_line_fallback;
-            stats.over_pressured += s.over_pressured;
-            stats.clamped_arcs += s.clamped_arcs;
-            stats.same_phase_jumps += s.same_phase_jumps;
-            stats.max_cos_beta = stats.max_cos_beta.max(s.max_cos_beta);
+            if use_msp {
+                stats.msp += 1;
+                stats.clamped_arcs += tt.signed_arc as usize;
+                let q = dp * tt.kappa;
+                stats.max_cos_beta = stats.max_cos_beta.max(q / gamma);
+                let g_in = if options.contact_lines == ContactLines::Msp {
+                    if q > gamma {
+                        stats.over_pressured += 1;
+                    }
+                    (gamma * gamma - q * q).max(0.0).sqrt()
+                } else {
+                    0.0
+                };
+                for k in 0..3 {
+                    let f = add(
+                        &scale(&m, dp * tt.normal_coeff[k]),
+                        &scale(&tt.pull[k], g_in),
+                    );
+                    let x = &mut tension.force[tt.bodies[k] as usize];
+                    *x = add(x, &f);
+                }
+            } else {
+                if interface {
+                    stats.solid_line_fallback += 1;
+                }
+                for k in 0..3 {
+                    let x = &mut tension.force[tt.bodies[k] as usize];
+                    *x = add(x, &scale(&m, dp * tt.solid_line_coeff[k]));
+                }
+            }
         }
         for (f, t) in forces.force.iter_mut().zip(&tension.force) {
             *f = add(f, t);
@@ -384,104 +520,6 @@ impl<'a> ExactForces<'a> {
             tension,
             stats,
         })
-    }
-
-    /// The contact-line force of throat `t`, if it carries a pressure jump.
-    fn throat_tension(
-        &self,
-        t: usize,
-        state: &PhaseState,
-        options: &ExactOptions,
-    ) -> Option<(ThroatForces, InterfaceStats)> {
-        let net = self.net;
-        let [a, b] = net.throat_pores[t].map(|x| x as usize);
-        let mut stats = InterfaceStats::default();
-        let (c_n, c_w) = if state.non_wetting[a] != state.non_wetting[b] {
-            stats.interfaces = 1;
-            if state.non_wetting[a] {
-                (a, b)
-            } else {
-                (b, a)
-            }
-        } else if state.pressure[a] != state.pressure[b] {
-            stats.same_phase_jumps = 1;
-            if state.pressure[a] > state.pressure[b] {
-                (a, b)
-            } else {
-                (b, a)
-            }
-        } else {
-            return None;
-        };
-        let dp = state.pressure[c_n] - state.pressure[c_w];
-        let j = (0..4).find(|&j| net.pore_throats[c_n][j] as usize == t)?;
-        let cell = cell_vertices(net, &self.walls, self.packing, c_n);
-        let g = exact_facet(&cell, j, &self.centers[c_n], &self.centers[c_w]);
-        // m̂: from the NW pore towards the W pore (S_j points into the NW pore).
-        let m = scale(&g.area_vector, -1.0 / g.area);
-        let ids = FACET_VERTICES[j].map(|i| net.pore_vertices[c_n][i]);
-        let facet = facet_of(&cell, j);
-        let rt = net.throat_entry_radius[t];
-        let msp_possible = stats.interfaces == 1
-            && options.contact_lines != ContactLines::SolidLines
-            && facet.iter().all(|v| !v.is_wall())
-            && rt > 0.0
-            && rt.is_finite()
-            && g.fluid_area > 0.0;
-        let mut out: ThroatForces = [(ids[0], [0.0; 3]), (ids[1], [0.0; 3]), (ids[2], [0.0; 3])];
-        if msp_possible {
-            let pts = facet.map(|v| v.point());
-            let radii = facet.map(|v| weight(&v).sqrt());
-            let lp = msp_contact_loop(&pts, &radii, rt);
-            let l_eff: f64 = lp.solid_arc.iter().chain(&lp.meniscus_arc).sum();
-            if l_eff > 0.0 {
-                stats.msp = 1;
-                stats.clamped_arcs = lp.clamped as usize;
-                let s_nw = lp.s_nw.clamp(0.0, g.fluid_area);
-                let q = dp * s_nw / l_eff;
-                let gamma = options.surface_tension;
-                stats.max_cos_beta = q / gamma;
-                let g_in = if options.contact_lines == ContactLines::Msp {
-                    if q > gamma {
-                        stats.over_pressured = 1;
-                    }
-                    (gamma * gamma - q * q).max(0.0).sqrt()
-                } else {
-                    0.0
-                };
-                // The jump on the rest of the section, A_f − S_NW = Σsw + (segments, clamping),
-                // is held by the corner menisci: each its own sw plus an equal part of the rest.
-                let corners: f64 = lp.corner_area.iter().sum();
-                let extra = (g.fluid_area - s_nw - corners) / 3.0;
-                for k in 0..3 {
-                    let f = add(
-                        &scale(&m, q * lp.solid_arc[k]),
-                        &scale(&lp.solid_pull[k], g_in),
-                    );
-                    out[k].1 = add(&out[k].1, &f);
-                    let share = lp.corner_area[k] + extra;
-                    let fc = add(
-                        &scale(&m, q * lp.meniscus_arc[k] + dp * share),
-                        &scale(&lp.meniscus_pull[k], g_in),
-                    );
-                    let half = scale(&fc, 0.5);
-                    let (i, jj) = ((k + 1) % 3, (k + 2) % 3);
-                    out[i].1 = add(&out[i].1, &half);
-                    out[jj].1 = add(&out[jj].1, &half);
-                }
-                return Some((out, stats));
-            }
-        }
-        if stats.interfaces == 1 {
-            stats.solid_line_fallback = 1;
-        }
-        let total: f64 = g.solid_lines.iter().sum();
-        if total > 0.0 {
-            for (o, l) in out.iter_mut().zip(&g.solid_lines) {
-                o.1 = scale(&m, dp * g.fluid_area * l / total);
-            }
-        }
-        Some((out, stats))
     }
 }
 

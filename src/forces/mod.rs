@@ -81,7 +81,7 @@ mod yade;
 
 pub use exact::{
     exact_facet, msp_contact_loop, ContactLines, ContactLoop, ExactFacet, ExactForces,
-    ExactOptions, ExactOutcome, InterfaceStats,
+    ExactOptions, ExactOutcome, InterfaceStats, ThroatTension,
 };
 pub use facet::{
     area_vector, cross_sections_yade, facet_geometry_yade, overlap_yade, solid_lines_yade,
