@@ -97,6 +97,33 @@ fn interfacial_term_against_pressure_only_on_n1000() {
                 median(rel_own),
                 dw / wall_scale
             );
+            if variant == ContactLines::Msp && step == 50 {
+                // The pipeline entry point gives the same forces.
+                let run = forces_at_steps(
+                    Profile::Exact,
+                    &net,
+                    &packing,
+                    &input,
+                    &result,
+                    &[50],
+                    Gauge::WettingZero,
+                    gamma,
+                )
+                .unwrap();
+                assert_eq!(&run.frames[0].1, fe);
+                assert_eq!(run.interface_stats[0], out.stats);
+                assert!(forces_at_steps(
+                    Profile::Exact,
+                    &net,
+                    &packing,
+                    &input,
+                    &result,
+                    &[150],
+                    Gauge::WettingZero,
+                    gamma
+                )
+                .is_err());
+            }
             // Newton's third law holds in every variant.
             let total = norm(&fe.total());
             assert!(

@@ -6,8 +6,9 @@
 
 use std::path::{Path, PathBuf};
 use twophase::compare::{compare_dirs, Tolerances};
-use twophase::forces::{forces_csv, phase_state, read_forces_csv, Gauge, YadeForces};
+use twophase::forces::{forces_at_steps, forces_csv, read_forces_csv, Gauge};
 use twophase::pipeline::drainage_input;
+use twophase::profile::Profile;
 
 fn cases() -> Vec<PathBuf> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference-data");
@@ -114,7 +115,6 @@ fn check_case(case: &Path) {
     let run = twophase::pipeline::run_scene(&scene, None, out.path()).unwrap();
     let pr = &run.runs[0];
     let input = drainage_input(&pr.network, scene.surface_tension, scene.body_criterion);
-    let cache = YadeForces::new(&pr.network, &run.packing).unwrap();
     for dir in force_dirs(case) {
         let name = format!(
             "{}/{}",
@@ -122,13 +122,18 @@ fn check_case(case: &Path) {
             dir.file_name().unwrap().to_string_lossy()
         );
         let (steps, gauge) = yade_run(&dir);
-        let frames: Vec<_> = steps
-            .iter()
-            .map(|&k| {
-                let state = phase_state(&input, &pr.drainage.result, k, gauge);
-                (k, cache.forces(&state.pressure).unwrap())
-            })
-            .collect();
+        let frames = forces_at_steps(
+            Profile::Yade,
+            &pr.network,
+            &run.packing,
+            &input,
+            &pr.drainage.result,
+            &steps,
+            gauge,
+            scene.surface_tension,
+        )
+        .unwrap()
+        .frames;
         let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
         let ours_dir = out.path().join(dir.file_name().unwrap());
         std::fs::create_dir_all(&ours_dir).unwrap();

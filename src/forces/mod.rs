@@ -112,6 +112,84 @@ pub enum ForcesError {
     },
     #[error("forces.csv line {line}: {why}")]
     Csv { line: usize, why: String },
+    #[error("force step {step} is outside the schedule's 0..{steps}")]
+    Step { step: usize, steps: usize },
+}
+
+/// Forces of a drainage at chosen steps, with the time each part took.
+#[derive(Clone, Debug)]
+pub struct ForcesRun {
+    /// (step, forces), in the order of the steps asked for.
+    pub frames: Vec<(usize, BodyForces)>,
+    /// The exact profile's interface counts per frame (empty for `yade`).
+    pub interface_stats: Vec<InterfaceStats>,
+    /// The per-network precomputation.
+    pub precompute_s: f64,
+    /// Pressures of the states and their evaluation, all steps.
+    pub evaluate_s: f64,
+}
+
+/// The forces of the drainage `result` (of `input`, the drainage input of `net`) at `steps`, in
+/// `gauge`, in `profile`: precomputes once, then evaluates every step. `surface_tension` is γ
+/// (the exact profile's contact lines; unused by `yade`). This is what a pipeline stage calls;
+/// `forces_csv(&frames)` is the `forces.csv` to stage.
+#[allow(clippy::too_many_arguments)]
+pub fn forces_at_steps(
+    profile: crate::profile::Profile,
+    net: &PoreNetwork,
+    packing: &Packing,
+    input: &crate::drainage::DrainageNetwork,
+    result: &crate::drainage::DrainageResult,
+    steps: &[usize],
+    gauge: Gauge,
+    surface_tension: f64,
+) -> Result<ForcesRun, ForcesError> {
+    use crate::profile::Profile;
+    use std::time::Instant;
+    let n_steps = result.schedule.pc.len();
+    if let Some(&step) = steps.iter().find(|&&k| k >= n_steps) {
+        return Err(ForcesError::Step {
+            step,
+            steps: n_steps,
+        });
+    }
+    let t0 = Instant::now();
+    let mut frames = Vec::with_capacity(steps.len());
+    let mut interface_stats = Vec::new();
+    let (precompute_s, t1) = match profile {
+        Profile::Yade => {
+            let cache = YadeForces::new(net, packing)?;
+            let precompute_s = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            for &k in steps {
+                let state = phase_state(input, result, k, gauge);
+                frames.push((k, cache.forces(&state.pressure)?));
+            }
+            (precompute_s, t1)
+        }
+        Profile::Exact => {
+            let cache = ExactForces::new(net, packing)?;
+            let precompute_s = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let options = ExactOptions {
+                surface_tension,
+                contact_lines: ContactLines::Msp,
+            };
+            for &k in steps {
+                let state = phase_state(input, result, k, gauge);
+                let out = cache.forces(&state, &options)?;
+                interface_stats.push(out.stats);
+                frames.push((k, out.forces));
+            }
+            (precompute_s, t1)
+        }
+    };
+    Ok(ForcesRun {
+        frames,
+        interface_stats,
+        precompute_s,
+        evaluate_s: t1.elapsed().as_secs_f64(),
+    })
 }
 
 /// The fluid force on every body: spheres 0..N−1, then walls N..N+5.
