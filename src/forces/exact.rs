@@ -2,10 +2,13 @@
 //! tension along the W–NW–solid contact lines of the interface throats (the formulation is
 //! stated in the module doc of `forces`).
 //!
-//! Precomputation ([`ExactForces::new`]): per cell, the unit force vectors of the wetted
-//! surfaces (terms 1 and 3 of the `yade` profile, with exact wall angles and segments).
-//! Evaluation ([`ExactForces::forces`]): Σ_c u_c,k·p_c (O(cells)) plus the tension of every
-//! interface throat, computed for those throats only (O(throats) to find them, parallel).
+//! Precomputation ([`ExactForces::new`], parallel): per cell, the unit force vectors of the
+//! wetted surfaces (terms 1 and 3 of the `yade` profile, with exact wall angles and segments);
+//! per throat, the state-independent contact-line geometry ([`ThroatTension`]: per body a
+//! normal coefficient per unit Δp, an in-plane pull per unit γ·sin β, and κ = S_NW/L_eff).
+//! Evaluation ([`ExactForces::forces`]): Σ_c u_c,k·p_c plus, at every throat whose pores
+//! differ in phase, Δp·c_b·m̂ + γ·sin β·P_b — O(cells + throats), no trigonometry per state.
+//! Memory: about 170 bytes per throat (80 MB for the 40k packing's 478k throats).
 
 use super::facet::{
     area_vector, facet_of, facet_roles, project, sphere_edge_overlap, wall_of, weight,
