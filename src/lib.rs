@@ -8,6 +8,7 @@
 pub mod compare;
 pub mod dem;
 pub mod drainage;
+pub mod forces;
 pub mod geometry;
 pub mod network;
 pub mod output;

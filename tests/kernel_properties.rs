@@ -90,7 +90,9 @@ proptest! {
         let q = p.map(|c| c.map(|x| x * s));
         let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
         let rel = (got.radius / (m.radius * s) - 1.0).abs();
-        if m.branch == MspBranch::Bisect {
+        // A decision at a near-tie (ΔF(r_min) within rounding of 0) can also move a throat
+        // between the bisection and the gap branch, whose answers are then that close.
+        if m.branch == MspBranch::Bisect || got.branch == MspBranch::Bisect {
             prop_assert!(rel < 1e-6, "{} vs {}", got.radius, m.radius * s);
         } else {
             prop_assert!(rel < 1e-12, "{} vs {}", got.radius, m.radius * s);
