@@ -6,6 +6,7 @@
 //! output; `compare` puts two results directories side by side.
 
 pub mod compare;
+pub mod coupling;
 pub mod dem;
 pub mod drainage;
 pub mod forces;

@@ -313,6 +313,7 @@ fn drain_packing(args: &DrainArgs, packing: PathBuf) -> anyhow::Result<ExitCode>
         schedule,
         network: Default::default(),
         output: OutputSection::default(),
+        deformation: None,
     })?;
     // Through the TOML reader, so the flags get exactly a scene file's validation.
     let scene = Scene::from_toml(&text, std::path::Path::new("<command line>"))?;

@@ -4,14 +4,20 @@
 //! Nothing here computes geometry or physics; it calls the stage modules in order and records
 //! what they did in `run.json`.
 
+use crate::coupling::CouplingError;
+use crate::coupling::{
+    coupled_drainage, CoupledOutcome, CoupledRun, CoupledStep, DrainageSetup, DEFAULT_FORCE_STEPS,
+};
 use crate::drainage::{
     drain, events_csv, numpy_arange, pore_events_csv, pore_states_csv, wrc_csv, Drainage,
-    DrainageError, DrainageNetwork, Normalisation, PoreKeys, Rules, ScheduleSpec, NEVER,
+    DrainageError, DrainageNetwork, DrainageResult, Normalisation, PoreKeys, Rules, ScheduleSpec,
+    NEVER,
 };
+use crate::forces::{forces_at_steps, forces_csv, BodyForces, ForcesError};
 use crate::network::{build_network, stage_network, NetworkError, PoreNetwork, ReservoirFaces};
 use crate::output::{command_line, utc_now, Staged};
 use crate::packing::{read_packing, Packing, PackingError, PackingWarning};
-use crate::plot::{draw, draw_slices, Curve, Figure, PlotError, SlicePanel};
+use crate::plot::{draw, draw_panels, draw_slices, Curve, Figure, PlotError, SlicePanel};
 use crate::profile::{NetworkOptions, Profile};
 use crate::scene::{Scene, SceneError, ScheduleKind};
 use crate::vtk::{phase_code, pores_vtk, SavedStep};
@@ -37,6 +43,10 @@ pub enum JobError {
     Drainage(DrainageError),
     #[error("figures: {0}")]
     Plot(PlotError),
+    #[error("forces: {0}")]
+    Forces(ForcesError),
+    #[error("coupled drainage: {0}")]
+    Coupling(CouplingError),
     #[error("{dir}: cannot write results: {source}")]
     Write {
         dir: PathBuf,
@@ -190,7 +200,10 @@ pub struct ProfileRun {
     pub dir: PathBuf,
     pub network: PoreNetwork,
     pub drainage: Drainage,
+    /// Drainage time (rigid); network + drainage of every mesh (coupled).
     pub drainage_s: f64,
+    /// The skeleton's response, when the scene has a deformation.
+    pub coupled: Option<CoupledOutcome>,
 }
 
 /// What [`run_scene`] did.
@@ -263,21 +276,61 @@ pub fn run_scene(
             String::new()
         };
         let options = scene.network.options(profile);
-        let network = build_network(
-            &packing,
-            None,
-            &options,
-            scene.reservoir_faces(),
-            scene.body_criterion,
-        )
-        .map_err(|source| JobError::Network {
-            file: scene.packing.clone(),
-            source,
-        })?;
-        let t = Instant::now();
-        let input = drainage_input(&network, gamma, scene.body_criterion);
-        let drainage = drain(&input, profile, rules, &spec, norm).map_err(JobError::Drainage)?;
-        let drainage_s = t.elapsed().as_secs_f64();
+        let (network, input, drainage, drainage_s, coupled) = match &scene.deformation {
+            None => {
+                let network = build_network(
+                    &packing,
+                    None,
+                    &options,
+                    scene.reservoir_faces(),
+                    scene.body_criterion,
+                )
+                .map_err(|source| JobError::Network {
+                    file: scene.packing.clone(),
+                    source,
+                })?;
+                let t = Instant::now();
+                let input = drainage_input(&network, gamma, scene.body_criterion);
+                let drainage =
+                    drain(&input, profile, rules, &spec, norm).map_err(JobError::Drainage)?;
+                (network, input, drainage, t.elapsed().as_secs_f64(), None)
+            }
+            Some(params) => {
+                let to_input = |net: &PoreNetwork| drainage_input(net, gamma, scene.body_criterion);
+                let setup = DrainageSetup {
+                    profile,
+                    options,
+                    faces: scene.reservoir_faces(),
+                    body_criterion: scene.body_criterion,
+                    rules,
+                    spec: &spec,
+                    norm,
+                    surface_tension: gamma,
+                    to_input: &to_input,
+                };
+                let force_steps = scene
+                    .output
+                    .force_steps
+                    .clone()
+                    .unwrap_or_else(|| DEFAULT_FORCE_STEPS.to_vec());
+                let bar = progress_bar(&format!("{} profile: drainage + DEM", profile.name()));
+                let run = coupled_drainage(&packing, &setup, params, &force_steps, &mut |k, n| {
+                    bar.set_length(n as u64);
+                    bar.set_position(k as u64);
+                })
+                .map_err(JobError::Coupling)?;
+                bar.finish_and_clear();
+                let CoupledRun { mesh, outcome } = run;
+                let drainage_s = outcome.timings.mesh_s;
+                (
+                    mesh.network,
+                    mesh.input,
+                    mesh.drainage,
+                    drainage_s,
+                    Some(outcome),
+                )
+            }
+        };
         let keys: Vec<[u32; 4]> = (0..network.n_pores())
             .map(|p| network.pore_key(p))
             .collect();
@@ -287,8 +340,37 @@ pub fn run_scene(
             stage_network(&mut s, &network);
             staged.absorb(s, &dir_name);
         }
+        // The positions the network was built from (the re-equilibrated ones with deformation).
+        let shape = coupled.as_ref().map_or(&packing, |c| &c.start);
         if scene.output.wrc {
-            staged.add(&format!("{dir_name}wrc.csv"), wrc_csv(&drainage.result));
+            let text = match &coupled {
+                None => wrc_csv(&drainage.result),
+                Some(c) => coupled_wrc_csv(&drainage.result, &c.steps),
+            };
+            staged.add(&format!("{dir_name}wrc.csv"), text);
+        }
+        let forces_frames = match (&coupled, &scene.output.force_steps) {
+            (Some(c), _) => Some((c.forces.clone(), None)),
+            (None, Some(steps)) => {
+                let run = forces_at_steps(
+                    profile,
+                    &network,
+                    &packing,
+                    &input,
+                    &drainage.result,
+                    steps,
+                    scene.output.force_gauge,
+                    gamma,
+                )
+                .map_err(JobError::Forces)?;
+                let t = (run.precompute_s, run.evaluate_s);
+                Some((run.frames, Some(t)))
+            }
+            (None, None) => None,
+        };
+        if let Some((frames, _)) = &forces_frames {
+            let refs: Vec<(usize, &BodyForces)> = frames.iter().map(|(k, f)| (*k, f)).collect();
+            staged.add(&format!("{dir_name}forces.csv"), forces_csv(&refs));
         }
         if scene.output.pore_states {
             // The contract (and Yade's export) gives reservoir pores −1: they are boundary
@@ -337,7 +419,7 @@ pub fn run_scene(
                 &format!("{dir_name}pores.vtk"),
                 pores_vtk(
                     &network,
-                    &packing,
+                    shape,
                     &drainage.result.drained_step,
                     &drainage.result.trapped_step,
                     &saved,
@@ -386,7 +468,17 @@ pub fn run_scene(
                 "body_radius_s": t.body_radius_s,
                 "throats_s": t.throats_s,
                 "drainage_s": drainage_s,
+                "forces_precompute_s": forces_frames.as_ref().and_then(|f| f.1).map(|t| t.0),
+                "forces_evaluate_s": forces_frames.as_ref().and_then(|f| f.1).map(|t| t.1),
             },
+            "forces": forces_frames.as_ref().map(|(frames, _)| json!({
+                "steps": frames.iter().map(|(k, _)| *k).collect::<Vec<_>>(),
+                "gauge": match &scene.deformation {
+                    Some(d) => d.gauge.name(),
+                    None => scene.output.force_gauge.name(),
+                },
+            })),
+            "deformation": coupled.as_ref().map(|c| coupled_json(scene, c)),
         });
         staged.add(
             &format!("{dir_name}run.json"),
@@ -398,6 +490,7 @@ pub fn run_scene(
             network,
             drainage,
             drainage_s,
+            coupled,
         });
     }
     staged.commit(out).map_err(|source| JobError::Write {
@@ -433,6 +526,44 @@ pub fn run_scene(
             )
             .map_err(JobError::Plot)?,
         );
+        if runs.iter().any(|r| r.coupled.is_some()) {
+            let strain: Vec<Curve> = runs
+                .iter()
+                .filter_map(|r| {
+                    let c = r.coupled.as_ref()?;
+                    Some(Curve {
+                        label: format!("{} profile", r.profile.name()),
+                        points: c
+                            .steps
+                            .iter()
+                            .zip(&r.drainage.result.wrc)
+                            .map(|(s, w)| (s.strain_yy, w.pc_norm))
+                            .collect(),
+                    })
+                })
+                .collect();
+            let left_title = format!("Water retention, {} spheres", packing.len());
+            figures.extend(
+                draw_panels(
+                    &out.join("pc-sw-strain"),
+                    &[
+                        Figure {
+                            title: &left_title,
+                            x_label: "wetting saturation sw",
+                            y_label,
+                            curves: &curves,
+                        },
+                        Figure {
+                            title: "Vertical strain under oedometer conditions",
+                            x_label: "strain ε_yy since the start of drainage",
+                            y_label,
+                            curves: &strain,
+                        },
+                    ],
+                )
+                .map_err(JobError::Plot)?,
+            );
+        }
         for r in &runs {
             let stem = if runs.len() > 1 {
                 format!("slice-{}", r.profile.name())
@@ -440,8 +571,13 @@ pub fn run_scene(
                 "slice".to_string()
             };
             figures.push(
-                draw_slices(&out.join(stem), &r.network, &packing, &slice_panels(r))
-                    .map_err(JobError::Plot)?,
+                draw_slices(
+                    &out.join(stem),
+                    &r.network,
+                    r.coupled.as_ref().map_or(&packing, |c| &c.start),
+                    &slice_panels(r),
+                )
+                .map_err(JobError::Plot)?,
             );
         }
     }
@@ -493,4 +629,71 @@ fn slice_panels(run: &ProfileRun) -> Vec<SlicePanel> {
                 .collect(),
         })
         .collect()
+}
+
+/// `wrc.csv` of a coupled run: the contract's columns with `strain_yy` in 7th place, then
+/// `stress_yy,sw_with_walls,iterations,unbalanced` (the columns of Yade's `drainage_dem.py`).
+fn coupled_wrc_csv(result: &DrainageResult, steps: &[CoupledStep]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from(
+        "step,pc,pc_norm,sw,n_drained,n_trapped,strain_yy,stress_yy,sw_with_walls,iterations,unbalanced\n",
+    );
+    for (r, c) in result.wrc.iter().zip(steps) {
+        let _ = writeln!(
+            s,
+            "{},{:?},{:?},{:?},{},{},{:?},{:?},{:?},{},{:?}",
+            r.step,
+            r.pc,
+            r.pc_norm,
+            r.sw,
+            r.n_drained,
+            r.n_trapped,
+            c.strain_yy,
+            c.stress_yy,
+            r.sw_with_walls,
+            c.iterations,
+            c.unbalanced
+        );
+    }
+    s
+}
+
+/// The strain curve's key figures: the peak (largest |ε|) and where, the final strain.
+pub fn strain_summary(steps: &[CoupledStep], wrc: &[crate::drainage::WrcRow]) -> serde_json::Value {
+    let peak = steps
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.strain_yy.abs().total_cmp(&b.1.strain_yy.abs()));
+    json!({
+        "peak_strain_yy": peak.map(|(_, c)| c.strain_yy),
+        "peak_step": peak.map(|(k, _)| k),
+        "peak_pc_norm": peak.and_then(|(k, _)| wrc.get(k)).map(|w| w.pc_norm),
+        "final_strain_yy": steps.last().map(|c| c.strain_yy),
+        "iterations": steps.iter().map(|c| c.iterations).sum::<u64>(),
+        "rebuilds": steps.iter().filter(|c| c.rebuilt).count(),
+    })
+}
+
+fn coupled_json(scene: &Scene, c: &CoupledOutcome) -> serde_json::Value {
+    json!({
+        "protocol": "docs/coupled-protocol.md",
+        "params": scene.deformation,
+        "strain_reference": c.strain_reference,
+        "stress_reference": c.stress_reference,
+        "stabilisation_iterations": c.stabilisation_iterations,
+        "timings": c.timings,
+    })
+}
+
+/// A progress bar on stderr for a long stage (hidden when stderr is not a terminal).
+fn progress_bar(what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} steps, {elapsed} (eta {eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(what.to_string());
+    bar
 }

@@ -67,6 +67,11 @@ pub struct Figure<'a> {
 
 /// Draws `fig` into `stem.png` and `stem.svg`; returns both paths.
 pub fn draw(stem: &Path, fig: &Figure) -> Result<[PathBuf; 2], PlotError> {
+    draw_panels(stem, std::slice::from_ref(fig))
+}
+
+/// Draws `figs` side by side into `stem.png` and `stem.svg`; returns both paths.
+pub fn draw_panels(stem: &Path, figs: &[Figure]) -> Result<[PathBuf; 2], PlotError> {
     ensure_font()?;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
@@ -83,14 +88,25 @@ pub fn draw(stem: &Path, fig: &Figure) -> Result<[PathBuf; 2], PlotError> {
             msg: e.to_string(),
         }
     };
+    let size = (900 * figs.len().max(1) as u32, 640);
     {
-        let root = BitMapBackend::new(&png, (900, 640)).into_drawing_area();
-        draw_on(&root, fig).map_err(err(&png))?;
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        for (fig, area) in figs
+            .iter()
+            .zip(root.split_evenly((1, figs.len().max(1))).iter())
+        {
+            draw_on(area, fig).map_err(err(&png))?;
+        }
         root.present().map_err(|e| err(&png)(Box::new(e)))?;
     }
     {
-        let root = SVGBackend::new(&svg, (900, 640)).into_drawing_area();
-        draw_on(&root, fig).map_err(err(&svg))?;
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        for (fig, area) in figs
+            .iter()
+            .zip(root.split_evenly((1, figs.len().max(1))).iter())
+        {
+            draw_on(area, fig).map_err(err(&svg))?;
+        }
         root.present().map_err(|e| err(&svg)(Box::new(e)))?;
     }
     Ok([png, svg])

@@ -29,6 +29,12 @@
 //! network = true              # pores.csv, throats.csv
 //! plots = true
 //! events = true               # exact profile: events.csv, pore_events.csv
+//! vtk = true                  # pores.vtk (ParaView)
+//! force_steps = [0, 50, 149]  # forces.csv at these steps
+//!
+//! [deformation]               # a deformable skeleton: every key of coupling::CouplingParams,
+//! confining_stress = 1e5      # e.g. the isotropic stabilisation stress (Pa)
+//! rebuild_every = 0           # re-triangulate every k steps (0: one-way coupling)
 //! ```
 
 use crate::packing::Packing;
@@ -225,6 +231,17 @@ pub struct OutputSection {
     /// Steps whose phase distribution goes into the VTK file (default: every 10th and the
     /// last).
     pub saved_steps: Option<Vec<usize>>,
+    /// Steps whose fluid forces go into `forces.csv` (default: none for a rigid skeleton, the
+    /// protocol's list with deformation).
+    pub force_steps: Option<Vec<usize>>,
+    /// Gauge of the forces of a rigid run (`yade-example`: P_w = −pc, P_n = 0; or
+    /// `wetting-zero`); with deformation, `deformation.gauge` is used.
+    #[serde(default = "default_gauge")]
+    pub force_gauge: crate::forces::Gauge,
+}
+
+fn default_gauge() -> crate::forces::Gauge {
+    crate::forces::Gauge::YadeExample
 }
 
 fn yes() -> bool {
@@ -242,6 +259,8 @@ impl Default for OutputSection {
             events: true,
             vtk: true,
             saved_steps: None,
+            force_steps: None,
+            force_gauge: default_gauge(),
         }
     }
 }
@@ -272,6 +291,8 @@ pub struct Scene {
     pub network: NetworkSection,
     #[serde(default)]
     pub output: OutputSection,
+    /// A deformable skeleton (docs/coupled-protocol.md); absent: rigid.
+    pub deformation: Option<crate::coupling::CouplingParams>,
 }
 
 /// The schedule of a scene, resolved.
@@ -353,7 +374,14 @@ impl Scene {
                 }
             }
         }
-        self.schedule_kind(file)?;
+        let kind = self.schedule_kind(file)?;
+        if self.deformation.is_some() && kind == ScheduleKind::Events {
+            return Err(invalid(
+                "deformation",
+                "a deformable skeleton needs a pc schedule (a list or start/step/end), not events"
+                    .into(),
+            ));
+        }
         Ok(())
     }
 

@@ -390,6 +390,54 @@ fn strain_shape_and_peak_are_gated_only_when_asked() {
 }
 
 #[test]
+fn final_strain_and_l2_distance_gate_in_absolute_terms() {
+    let a = Case::new();
+    let mut b = Case::new();
+    // B ends 0.5e-6 away from A (A's last strain is -1.5e-6): relative 0.33, absolute 5e-7.
+    let last = b.wrc.len() - 1;
+    let mut f: Vec<String> = b.wrc[last].split(',').map(str::to_owned).collect();
+    f[6] = "-1e-6".into();
+    b.wrc[last] = f.join(",");
+    let d = dirs(&a, &b);
+    let (code, out, _) = compare(
+        &d,
+        Some(
+            "[strain]
+final_abs = 6e-7
+l2_abs = 6e-7
+",
+        ),
+    );
+    assert_eq!(code, 0, "{out}");
+    let (code, out, _) = compare(
+        &d,
+        Some(
+            "[strain]
+final_abs = 4e-7
+",
+        ),
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        report_row(&out, "wrc.csv: strain_yy", "final strain, absolute").contains("FAIL"),
+        "{out}"
+    );
+    let (code, out, _) = compare(
+        &d,
+        Some(
+            "[strain]
+l2_abs = 4e-7
+",
+        ),
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        report_row(&out, "wrc.csv: strain_yy", "L2 distance").contains("FAIL"),
+        "{out}"
+    );
+}
+
+#[test]
 fn a_file_missing_on_one_side_is_reported_unless_required() {
     let c = Case::new();
     let d = dirs(&c, &c);

@@ -93,6 +93,7 @@ fn drainage_scene(case: &Path) -> twophase::scene::Scene {
             plots: false,
             ..Default::default()
         },
+        deformation: None,
     }
 }
 

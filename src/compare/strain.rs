@@ -172,6 +172,14 @@ pub(crate) fn compare(a: &WrcTable, b: &WrcTable, tol: Option<&Tolerances>) -> S
         row.gate = Some(Gate::at_most(row.max, limit));
     }
     s.rows.push(row);
+    let mut row = base("final strain, absolute");
+    row.max = fa
+        .zip(fb)
+        .map(|(x, y)| absolute_difference(x.strain, y.strain).0);
+    if let Some(limit) = limits.final_abs {
+        row.gate = Some(Gate::at_most(row.max, limit));
+    }
+    s.rows.push(row);
 
     // Common steps (both sides have a strain there), in step order.
     let mut common: Vec<(Point, Point)> = Vec::new();
@@ -216,6 +224,9 @@ pub(crate) fn compare(a: &WrcTable, b: &WrcTable, tol: Option<&Tolerances>) -> S
     let mut row = base("L2 distance");
     if !common.is_empty() {
         row.max = Some(deltas.iter().map(|d| d * d).sum::<f64>().sqrt());
+    }
+    if let Some(limit) = limits.l2_abs {
+        row.gate = Some(Gate::at_most(row.max, limit).and(!common.is_empty(), "no common steps"));
     }
     s.rows.push(row);
     s.notes.push(Note::new(format!(

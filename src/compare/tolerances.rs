@@ -21,6 +21,8 @@
 //! peak_rel = 0.10                 # |peak_A − peak_B| / |peak_A|
 //! peak_pc_norm_abs = 0.2
 //! final_rel = 0.20
+//! final_abs = 1e-6                # |final_A − final_B|
+//! l2_abs = 6e-6                   # sqrt(Σ (ε_A − ε_B)²) over common steps
 //! shrink_then_swell = true
 //! ```
 
@@ -93,6 +95,11 @@ pub struct StrainTolerances {
     pub peak_pc_norm_abs: Option<f64>,
     /// |final_A − final_B| / |final_A|.
     pub final_rel: Option<f64>,
+    /// |final_A − final_B| (for when the final strain is within scatter of zero and a relative
+    /// limit is meaningless: gate at a measured scatter).
+    pub final_abs: Option<f64>,
+    /// The L2 distance of the two curves over their common steps.
+    pub l2_abs: Option<f64>,
     /// Both curves shrink, then swell.
     pub shrink_then_swell: Option<bool>,
 }
@@ -162,6 +169,8 @@ impl Tolerances {
             push("strain.peak_rel", s.peak_rel);
             push("strain.peak_pc_norm_abs", s.peak_pc_norm_abs);
             push("strain.final_rel", s.final_rel);
+            push("strain.final_abs", s.final_abs);
+            push("strain.l2_abs", s.l2_abs);
         }
         out
     }
@@ -272,6 +281,8 @@ impl Tolerances {
             (s.peak_rel.is_some(), "strain.peak_rel"),
             (s.peak_pc_norm_abs.is_some(), "strain.peak_pc_norm_abs"),
             (s.final_rel.is_some(), "strain.final_rel"),
+            (s.final_abs.is_some(), "strain.final_abs"),
+            (s.l2_abs.is_some(), "strain.l2_abs"),
             (
                 s.shrink_then_swell == Some(true),
                 "strain.shrink_then_swell",

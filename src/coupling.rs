@@ -1,0 +1,357 @@
+//! Drainage of a deformable skeleton under oedometer conditions (seed §2.2.3, §3; Fig. 6): after
+//! each pc step the fluid forces of the current phase state are applied to every grain and wall
+//! as permanent forces, and the DEM brings the skeleton to equilibrium; the vertical strain and
+//! the top stress are recorded.
+//!
+//! The procedure is `docs/coupled-protocol.md`, shared with `yade-scripts/drainage_dem.py`:
+//! walls at the spheres' extents, isotropic stabilisation at the confining stress, the
+//! oedometer set-up of Yade's example (lateral walls strain-rate controlled at zero, bottom
+//! fixed, top servo-controlled at its current stress), `settle_iterations` more, then the
+//! network from the positions at that moment and the drainage loop.
+//!
+//! One-way coupling by default, as the seed assumes: the network is built once and the phase
+//! distribution of every step comes from one drainage of it. With `rebuild_every = k > 0` the
+//! triangulation is rebuilt from the current positions every k steps, and the new network is
+//! drained over the same schedule from the start (the phase distribution the current geometry
+//! has after the same pc history — there is no phase transfer between meshes to get wrong);
+//! its states are used until the next rebuild.
+//!
+//! This module owns the loop and its knobs ([`CouplingParams`]); the stages it calls (network,
+//! drainage, forces, DEM) know nothing of each other.
+
+use crate::dem::{Dem, DemError, DemParams, Equilibrium, FrictMat, WallMode};
+use crate::drainage::{
+    drain, Drainage, DrainageError, DrainageNetwork, Normalisation, Rules, ScheduleSpec,
+};
+use crate::forces::{
+    phase_state, BodyForces, ContactLines, ExactForces, ExactOptions, ForcesError, Gauge,
+    YadeForces,
+};
+use crate::network::{build_network, NetworkError, PoreNetwork, ReservoirFaces};
+use crate::packing::Packing;
+use crate::profile::{NetworkOptions, Profile};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Every knob of the coupled run, with the protocol's values as defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CouplingParams {
+    /// Confining stress of the isotropic stabilisation, Pa, compression positive.
+    pub confining_stress: f64,
+    /// Sphere material (Yade's example: E 1.5e8, ks/kn 0.4, 30°, 2600 kg/m³).
+    pub sphere: FrictMat,
+    /// Wall material (the example's frictionless walls).
+    pub wall: FrictMat,
+    /// Integrator and time-step knobs (damping 0.4, safety 0.8, update interval 100).
+    pub dem: DemParams,
+    /// Wall speed cap of the stress controller (the example: 10).
+    pub max_vel: f64,
+    /// Isotropic stabilisation: unbalanced force and stress tolerance, checks every 200.
+    pub stabilisation: Equilibrium,
+    /// Iterations run after the oedometer set-up, before the strain reference is taken.
+    pub settle_iterations: u64,
+    /// Equilibrium after each pc step: the example runs 1000 iterations at a time until the
+    /// unbalanced force is below 0.01 (in practice every step stops at the first check).
+    pub step_equilibrium: Equilibrium,
+    /// Gauge of the pressures that make the forces (the example's: P_w = −pc, P_n = 0). It
+    /// matters: the top wall is stress-controlled and feels the pressure on its face.
+    pub gauge: Gauge,
+    /// Rebuild the triangulation every this many steps (0: never, one-way coupling).
+    pub rebuild_every: usize,
+}
+
+impl Default for CouplingParams {
+    fn default() -> Self {
+        CouplingParams {
+            confining_stress: 1e5,
+            sphere: FrictMat::default(),
+            wall: FrictMat::frictionless_wall(),
+            dem: DemParams::default(),
+            max_vel: 10.0,
+            stabilisation: Equilibrium {
+                unbalanced_tolerance: 0.001,
+                stress_tolerance: Some(0.001),
+                check_interval: 200,
+                max_iterations: 5_000_000,
+            },
+            settle_iterations: 1000,
+            step_equilibrium: Equilibrium {
+                unbalanced_tolerance: 0.01,
+                stress_tolerance: None,
+                check_interval: 1000,
+                max_iterations: 5_000_000,
+            },
+            gauge: Gauge::YadeExample,
+            rebuild_every: 0,
+        }
+    }
+}
+
+/// Why a coupled run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CouplingError {
+    #[error("DEM: {0}")]
+    Dem(#[from] DemError),
+    #[error("network: {0}")]
+    Network(#[from] NetworkError),
+    #[error("drainage: {0}")]
+    Drainage(#[from] DrainageError),
+    #[error("forces: {0}")]
+    Forces(#[from] ForcesError),
+}
+
+/// One pc step of the coupled run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CoupledStep {
+    /// strain[1] − ε0 (Yade's `triax.strain` definition, extension positive).
+    pub strain_yy: f64,
+    /// Normal stress on the top (ymax) wall, Pa, negative = compression.
+    pub stress_yy: f64,
+    /// DEM iterations of the step.
+    pub iterations: u64,
+    /// Unbalanced force at the end of the step.
+    pub unbalanced: f64,
+    /// The network in use was rebuilt at this step.
+    pub rebuilt: bool,
+}
+
+/// The network of a coupled run with its drainage.
+pub struct Mesh {
+    pub network: PoreNetwork,
+    pub input: DrainageNetwork,
+    pub drainage: Drainage,
+}
+
+/// What the skeleton did in a coupled run.
+pub struct CoupledOutcome {
+    /// The positions the (first) network was built from.
+    pub start: Packing,
+    pub steps: Vec<CoupledStep>,
+    /// Forces at the requested steps, as (step, forces).
+    pub forces: Vec<(usize, BodyForces)>,
+    /// strain[1] and top stress when drainage starts.
+    pub strain_reference: f64,
+    pub stress_reference: f64,
+    pub stabilisation_iterations: u64,
+    pub timings: CouplingTimings,
+}
+
+/// What a coupled run produced: the mesh in use at the end (the first one without rebuilds)
+/// and the skeleton's response.
+pub struct CoupledRun {
+    pub mesh: Mesh,
+    pub outcome: CoupledOutcome,
+}
+
+/// Wall-clock time of each stage, seconds.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CouplingTimings {
+    pub stabilisation_s: f64,
+    /// Network and drainage of every mesh.
+    pub mesh_s: f64,
+    pub forces_precompute_s: f64,
+    pub forces_s: f64,
+    pub dem_s: f64,
+}
+
+/// The fluid-force evaluator of a profile.
+enum ForceModel {
+    Yade(YadeForces),
+    Exact(Box<ExactForces>, ExactOptions),
+}
+
+impl ForceModel {
+    fn new(
+        profile: Profile,
+        net: &PoreNetwork,
+        packing: &Packing,
+        gamma: f64,
+    ) -> Result<Self, ForcesError> {
+        Ok(match profile {
+            Profile::Yade => ForceModel::Yade(YadeForces::new(net, packing)?),
+            Profile::Exact => ForceModel::Exact(
+                Box::new(ExactForces::new(net, packing)?),
+                ExactOptions {
+                    surface_tension: gamma,
+                    contact_lines: ContactLines::Msp,
+                },
+            ),
+        })
+    }
+
+    fn forces(
+        &self,
+        input: &DrainageNetwork,
+        drainage: &Drainage,
+        step: usize,
+        gauge: Gauge,
+    ) -> Result<BodyForces, ForcesError> {
+        let state = phase_state(input, &drainage.result, step, gauge);
+        match self {
+            ForceModel::Yade(m) => m.forces(&state.pressure),
+            ForceModel::Exact(m, o) => Ok(m.forces(&state, o)?.forces),
+        }
+    }
+}
+
+/// The network, drainage input and drainage of a packing (one mesh of the coupled run).
+#[allow(clippy::too_many_arguments)]
+fn mesh_and_drain(
+    packing: &Packing,
+    profile: Profile,
+    options: &NetworkOptions,
+    faces: ReservoirFaces,
+    body_criterion: bool,
+    rules: Rules,
+    spec: &ScheduleSpec,
+    norm: Normalisation,
+    to_input: &dyn Fn(&PoreNetwork) -> DrainageNetwork,
+) -> Result<(PoreNetwork, DrainageNetwork, Drainage), CouplingError> {
+    let network = build_network(packing, None, options, faces, body_criterion)?;
+    let input = to_input(&network);
+    let drainage = drain(&input, profile, rules, spec, norm)?;
+    Ok((network, input, drainage))
+}
+
+/// What drainage the coupled run does (the scene's drainage part).
+pub struct DrainageSetup<'a> {
+    pub profile: Profile,
+    pub options: NetworkOptions,
+    pub faces: ReservoirFaces,
+    pub body_criterion: bool,
+    pub rules: Rules,
+    /// Must resolve to a schedule (a list), not `Events`.
+    pub spec: &'a ScheduleSpec,
+    pub norm: Normalisation,
+    pub surface_tension: f64,
+    /// Turns a network into the drainage input (the pipeline's `drainage_input`).
+    pub to_input: &'a dyn Fn(&PoreNetwork) -> DrainageNetwork,
+}
+
+/// The steps whose forces the protocol records by default.
+pub const DEFAULT_FORCE_STEPS: [usize; 9] = [0, 40, 45, 50, 55, 60, 80, 100, 149];
+
+/// Runs the coupled drainage of `packing` (see the module doc), keeping the forces of
+/// `force_steps`. `progress` is called after every pc step with (steps done, number of steps).
+pub fn coupled_drainage(
+    packing: &Packing,
+    setup: &DrainageSetup,
+    params: &CouplingParams,
+    force_steps: &[usize],
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<CoupledRun, CouplingError> {
+    let mut timings = CouplingTimings::default();
+    let t = Instant::now();
+    let mut dem = Dem::new(
+        packing,
+        &packing.extents(),
+        params.sphere,
+        params.wall,
+        params.dem.clone(),
+    )?;
+    dem.control.max_vel = params.max_vel;
+    // Isotropic stabilisation at the confining stress.
+    dem.set_isotropic_stress(-params.confining_stress);
+    let iso = dem.run_until_equilibrium(&params.stabilisation)?;
+    // The oedometer of Yade's example: x and z walls strain-rate controlled at 0, bottom fixed,
+    // top servo-controlled at its current stress.
+    // The loading axis is the reservoirs' axis (y in the example): its max wall is the
+    // stress-controlled top, its min wall the fixed bottom.
+    dem.reset_strain_reference();
+    let axis = setup.faces.wetting / 2;
+    for k in 0..6 {
+        let mode = if k / 2 != axis {
+            WallMode::StrainRate(0.0)
+        } else if k % 2 == 0 {
+            WallMode::Fixed
+        } else {
+            WallMode::Stress(dem.wall_stress(k))
+        };
+        dem.set_wall_mode(k, mode);
+    }
+    dem.run(params.settle_iterations);
+    let strain_reference = dem.strain()[axis];
+    let top_wall = 2 * axis + 1;
+    let stress_reference = dem.wall_stress(top_wall);
+    timings.stabilisation_s = t.elapsed().as_secs_f64();
+
+    let start = dem.to_packing();
+    let t = Instant::now();
+    let (mut network, mut input, mut drainage) = mesh_and_drain(
+        &start,
+        setup.profile,
+        &setup.options,
+        setup.faces,
+        setup.body_criterion,
+        setup.rules,
+        setup.spec,
+        setup.norm,
+        setup.to_input,
+    )?;
+    timings.mesh_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let mut model = ForceModel::new(setup.profile, &network, &start, setup.surface_tension)?;
+    timings.forces_precompute_s = t.elapsed().as_secs_f64();
+
+    let n_steps = drainage.result.wrc.len();
+    let mut steps = Vec::with_capacity(n_steps);
+    let mut forces = Vec::new();
+    for k in 0..n_steps {
+        let rebuilt = params.rebuild_every > 0 && k > 0 && k % params.rebuild_every == 0;
+        if rebuilt {
+            let t = Instant::now();
+            let current = dem.to_packing();
+            (network, input, drainage) = mesh_and_drain(
+                &current,
+                setup.profile,
+                &setup.options,
+                setup.faces,
+                setup.body_criterion,
+                setup.rules,
+                setup.spec,
+                setup.norm,
+                setup.to_input,
+            )?;
+            model = ForceModel::new(setup.profile, &network, &current, setup.surface_tension)?;
+            timings.mesh_s += t.elapsed().as_secs_f64();
+        }
+        let t = Instant::now();
+        let f = model.forces(&input, &drainage, k, params.gauge)?;
+        timings.forces_s += t.elapsed().as_secs_f64();
+        for (id, v) in f.force.iter().enumerate() {
+            dem.set_permanent_force(id, Vector3::new(v[0], v[1], v[2]));
+        }
+        if force_steps.contains(&k) {
+            forces.push((k, f));
+        }
+        let t = Instant::now();
+        let eq = dem.run_until_equilibrium(&params.step_equilibrium)?;
+        timings.dem_s += t.elapsed().as_secs_f64();
+        steps.push(CoupledStep {
+            strain_yy: dem.strain()[axis] - strain_reference,
+            stress_yy: dem.wall_stress(top_wall),
+            iterations: eq.iterations,
+            unbalanced: eq.unbalanced,
+            rebuilt,
+        });
+        progress(k + 1, n_steps);
+    }
+    Ok(CoupledRun {
+        mesh: Mesh {
+            network,
+            input,
+            drainage,
+        },
+        outcome: CoupledOutcome {
+            start,
+            steps,
+            forces,
+            strain_reference,
+            stress_reference,
+            stabilisation_iterations: iso.iterations,
+            timings,
+        },
+    })
+}
