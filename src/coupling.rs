@@ -60,6 +60,10 @@ pub struct CouplingParams {
     pub gauge: Gauge,
     /// Rebuild the triangulation every this many steps (0: never, one-way coupling).
     pub rebuild_every: usize,
+    /// Exact profile: how the interfacial tension acts (`msp`: the MS-P contact loop, normal
+    /// and in-plane; `msp-normal-only`; `solid-lines`: no contact-line model, the jump on the
+    /// interface shared by the solid lines as Yade's pressure terms do).
+    pub contact_lines: ContactLines,
 }
 
 impl Default for CouplingParams {
@@ -85,6 +89,7 @@ impl Default for CouplingParams {
             },
             gauge: Gauge::YadeExample,
             rebuild_every: 0,
+            contact_lines: ContactLines::Msp,
         }
     }
 }
@@ -168,6 +173,7 @@ impl ForceModel {
         net: &PoreNetwork,
         packing: &Packing,
         gamma: f64,
+        contact_lines: ContactLines,
     ) -> Result<Self, ForcesError> {
         Ok(match profile {
             Profile::Yade => ForceModel::Yade(YadeForces::new(net, packing)?),
@@ -175,7 +181,7 @@ impl ForceModel {
                 Box::new(ExactForces::new(net, packing)?),
                 ExactOptions {
                     surface_tension: gamma,
-                    contact_lines: ContactLines::Msp,
+                    contact_lines,
                 },
             ),
         })
@@ -292,7 +298,13 @@ pub fn coupled_drainage(
     )?;
     timings.mesh_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let mut model = ForceModel::new(setup.profile, &network, &start, setup.surface_tension)?;
+    let mut model = ForceModel::new(
+        setup.profile,
+        &network,
+        &start,
+        setup.surface_tension,
+        params.contact_lines,
+    )?;
     timings.forces_precompute_s = t.elapsed().as_secs_f64();
 
     let n_steps = drainage.result.wrc.len();
@@ -314,7 +326,13 @@ pub fn coupled_drainage(
                 setup.norm,
                 setup.to_input,
             )?;
-            model = ForceModel::new(setup.profile, &network, &current, setup.surface_tension)?;
+            model = ForceModel::new(
+                setup.profile,
+                &network,
+                &current,
+                setup.surface_tension,
+                params.contact_lines,
+            )?;
             timings.mesh_s += t.elapsed().as_secs_f64();
         }
         let t = Instant::now();

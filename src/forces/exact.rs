@@ -24,7 +24,8 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// How the interfacial tension is laid on the contact line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ContactLines {
     /// The MS-P contact loop at r_t with the meniscus slope β (normal and in-plane parts).
     Msp,
