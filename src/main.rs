@@ -226,7 +226,7 @@ fn print_scene_run(run: &twophase::pipeline::SceneRun) {
         );
     }
     for f in &run.figures {
-        println!("figure: {}", f.display());
+        println!("wrote {}", f.display());
     }
     println!(
         "total {:.3} s, results in {}",

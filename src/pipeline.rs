@@ -15,7 +15,7 @@ use crate::drainage::{
 };
 use crate::forces::{forces_at_steps, forces_csv, BodyForces, ForcesError};
 use crate::network::{build_network, stage_network, NetworkError, PoreNetwork, ReservoirFaces};
-use crate::output::{command_line, utc_now, Staged};
+use crate::output::{command_line, utc_now, write_atomic, Staged};
 use crate::packing::{read_packing, Packing, PackingError, PackingWarning};
 use crate::plot::{draw, draw_panels, draw_slices, Curve, Figure, PlotError, SlicePanel};
 use crate::profile::{NetworkOptions, Profile};
@@ -313,8 +313,15 @@ pub fn run_scene(
                     .force_steps
                     .clone()
                     .unwrap_or_else(|| DEFAULT_FORCE_STEPS.to_vec());
-                let bar = progress_bar(&format!("{} profile: drainage + DEM", profile.name()));
+                let bar = progress_bar(&format!(
+                    "{} profile: stabilising the skeleton, then drainage + DEM",
+                    profile.name()
+                ));
+                bar.enable_steady_tick(std::time::Duration::from_millis(200));
                 let run = coupled_drainage(&packing, &setup, params, &force_steps, &mut |k, n| {
+                    if k == 1 {
+                        bar.set_message(format!("{} profile: drainage + DEM", profile.name()));
+                    }
                     bar.set_length(n as u64);
                     bar.set_position(k as u64);
                 })
@@ -581,14 +588,142 @@ pub fn run_scene(
             );
         }
     }
-    Ok(SceneRun {
+    let mut run = SceneRun {
         packing,
         warnings,
         runs,
         figures,
         out: out.to_path_buf(),
         total_s: start.elapsed().as_secs_f64(),
-    })
+    };
+    let report = out.join("report.md");
+    write_atomic(&report, report_md(scene, scene_file, &run).as_bytes()).map_err(|source| {
+        JobError::Write {
+            dir: out.to_path_buf(),
+            source,
+        }
+    })?;
+    run.figures.push(report);
+    Ok(run)
+}
+
+/// The short Markdown report of a scene run: what ran, how long each stage took, the key
+/// results and where the files are.
+fn report_md(scene: &Scene, scene_file: Option<&Path>, run: &SceneRun) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(s, "# twophase run\n");
+    let _ = writeln!(
+        s,
+        "Scene `{}`, packing `{}` ({} spheres), profile{} {}, γ = {}, {}.\n",
+        scene_file.map_or("<command line>".into(), |p| p.display().to_string()),
+        scene.packing.display(),
+        run.packing.len(),
+        if run.runs.len() > 1 { "s" } else { "" },
+        run.runs
+            .iter()
+            .map(|r| format!("`{}`", r.profile.name()))
+            .collect::<Vec<_>>()
+            .join(" and "),
+        scene.surface_tension,
+        if scene.deformation.is_some() {
+            "deformable skeleton under oedometer conditions (docs/coupled-protocol.md)"
+        } else {
+            "rigid skeleton"
+        }
+    );
+    let _ = writeln!(s, "## Results\n");
+    let _ = writeln!(
+        s,
+        "| profile | pores | throats | steps | final sw | drained | trapped | peak ε_yy | pc̄ at peak | final ε_yy | directory |"
+    );
+    let _ = writeln!(s, "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|---|");
+    for r in &run.runs {
+        let wrc = &r.drainage.result.wrc;
+        let last = wrc.last();
+        let (peak, peak_pc, fin) = match &r.coupled {
+            Some(c) => {
+                let v = strain_summary(&c.steps, wrc);
+                let f = |k: &str| v[k].as_f64().map_or("—".into(), |x| format!("{x:.3e}"));
+                (
+                    f("peak_strain_yy"),
+                    v["peak_pc_norm"]
+                        .as_f64()
+                        .map_or("—".into(), |x| format!("{x:.2}")),
+                    f("final_strain_yy"),
+                )
+            }
+            None => ("—".into(), "—".into(), "—".into()),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | `{}` |",
+            r.profile.name(),
+            r.network.n_pores(),
+            r.network.n_throats(),
+            wrc.len(),
+            last.map_or(1.0, |w| w.sw),
+            last.map_or(0, |w| w.n_drained),
+            last.map_or(0, |w| w.n_trapped),
+            peak,
+            peak_pc,
+            fin,
+            r.dir.display()
+        );
+    }
+    let _ = writeln!(s, "\n## Stage timings (seconds)\n");
+    let _ = writeln!(
+        s,
+        "| profile | triangulation | volumes | body radii | throats | drainage | stabilisation | DEM | forces |"
+    );
+    let _ = writeln!(s, "|---|--:|--:|--:|--:|--:|--:|--:|--:|");
+    for r in &run.runs {
+        let t = &r.network.timings;
+        let (stab, dem, forces) = match &r.coupled {
+            Some(c) => (
+                format!("{:.3}", c.timings.stabilisation_s),
+                format!("{:.3}", c.timings.dem_s),
+                format!("{:.3}", c.timings.forces_precompute_s + c.timings.forces_s),
+            ),
+            None => ("—".into(), "—".into(), "—".into()),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {} |",
+            r.profile.name(),
+            t.triangulation_s,
+            t.volumes_s,
+            t.body_radius_s,
+            t.throats_s,
+            r.drainage_s,
+            stab,
+            dem,
+            forces
+        );
+    }
+    let _ = writeln!(s, "\nTotal {:.2} s.\n", run.total_s);
+    let _ = writeln!(s, "## Figures and files\n");
+    for f in &run.figures {
+        let _ = writeln!(s, "- `{}`", f.display());
+    }
+    for r in &run.runs {
+        let _ = writeln!(
+            s,
+            "- `{}`: wrc.csv, pore_states.csv, run.json{}{}",
+            r.dir.display(),
+            if scene.output.vtk {
+                ", pores.vtk (ParaView: colour by `phase_stepNNNN`)"
+            } else {
+                ""
+            },
+            if r.coupled.is_some() || scene.output.force_steps.is_some() {
+                ", forces.csv"
+            } else {
+                ""
+            }
+        );
+    }
+    s
 }
 
 /// Four moments of a drainage for the slice figure: the first steps with sw below 0.9, 0.6 and

@@ -147,8 +147,21 @@ where
         .x_label_area_size(52)
         .y_label_area_size(78)
         .build_cartesian_2d(x0..x1, y0..y1)?;
+    // Small magnitudes (strains ~1e-6) in scientific notation, the rest plainly.
+    let fmt = |lo: f64, hi: f64| -> Box<dyn Fn(&f64) -> String> {
+        if lo.abs().max(hi.abs()) < 1e-2 {
+            Box::new(|v: &f64| format!("{v:.1e}"))
+        } else {
+            // As many decimals as a tenth of the range needs.
+            let digits = (-((hi - lo) / 10.0).log10().floor()).clamp(0.0, 12.0) as usize;
+            Box::new(move |v: &f64| format!("{v:.digits$}"))
+        }
+    };
+    let (fx, fy) = (fmt(x0, x1), fmt(y0, y1));
     chart
         .configure_mesh()
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
         .x_desc(fig.x_label)
         .y_desc(fig.y_label)
         .label_style(("sans-serif", 16))
