@@ -13,6 +13,8 @@
 #include <CGAL/version.h>
 
 #include <cstdint>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -44,6 +46,76 @@ struct Result {
     std::vector<uint32_t> vertex_ids; // ids of the finite vertices at the end
 };
 
+// A uniform grid of the vertices inserted so far, to start each point location next to the new
+// point instead of at the hull. The located cell — the one containing the point — does not
+// depend on where the walk starts (for a point inside a cell), and the conflict zone and the new
+// cells follow from it alone, so the triangulation data structure (cell and vertex order) is
+// the same as with CGAL's default start; only the walk is shorter. Points far outside the grid
+// (Yade's six wall spheres, far outside the packing) use the default start.
+class HintGrid {
+  public:
+    // `box` (lo x, y, z, hi x, y, z) is where the points are dense (the packing); points
+    // outside it get no hint. Null: no grid at all.
+    HintGrid(size_t n, const double* xyz, const double* box) {
+        if (box == nullptr || n == 0) return;
+        double vol = 1;
+        for (int a = 0; a < 3; ++a) vol *= std::max(box[3 + a] - box[a], 1e-300);
+        double h = std::cbrt(vol / (double)n);  // about one point per grid cell
+        for (int a = 0; a < 3; ++a) {
+            double len = std::max(box[3 + a] - box[a], 1e-300);
+            origin_[a] = box[a];
+            dims_[a] = std::max<size_t>(1, std::min<size_t>(1024, (size_t)(len / h) + 1));
+            inv_h_[a] = dims_[a] / len;
+        }
+        slots_.assign(dims_[0] * dims_[1] * dims_[2], Rt::Vertex_handle());
+        cell_of_.assign(n, SIZE_MAX);
+        for (size_t i = 0; i < n; ++i) cell_of_[i] = index(xyz + 3 * i);
+    }
+
+    // A live vertex near point i (in its grid cell or the 26 around it), or none.
+    Rt::Vertex_handle hint(const Rt& rt, size_t i) const {
+        size_t c = cell_of_.empty() ? SIZE_MAX : cell_of_[i];
+        if (c == SIZE_MAX) return Rt::Vertex_handle();
+        size_t ix = c % dims_[0], iy = (c / dims_[0]) % dims_[1], iz = c / (dims_[0] * dims_[1]);
+        for (int ring = 0; ring <= 1; ++ring) {
+            for (long dz = -ring; dz <= ring; ++dz)
+                for (long dy = -ring; dy <= ring; ++dy)
+                    for (long dx = -ring; dx <= ring; ++dx) {
+                        long x = (long)ix + dx, y = (long)iy + dy, z = (long)iz + dz;
+                        if (x < 0 || y < 0 || z < 0 || x >= (long)dims_[0] || y >= (long)dims_[1] ||
+                            z >= (long)dims_[2])
+                            continue;
+                        Rt::Vertex_handle v = slots_[(size_t)x + dims_[0] * ((size_t)y + dims_[1] * (size_t)z)];
+                        // A vertex hidden by a later insertion is freed; its slot in CGAL's
+                        // compact container stays allocated, so the check is safe, and a slot
+                        // reused by a newer vertex is still a valid start.
+                        if (v != Rt::Vertex_handle() && rt.tds().vertices().is_used(v)) return v;
+                    }
+        }
+        return Rt::Vertex_handle();
+    }
+
+    void record(size_t i, Rt::Vertex_handle v) {
+        if (!cell_of_.empty() && cell_of_[i] != SIZE_MAX) slots_[cell_of_[i]] = v;
+    }
+
+  private:
+    size_t index(const double* p) const {
+        size_t k[3];
+        for (int a = 0; a < 3; ++a) {
+            double t = (p[a] - origin_[a]) * inv_h_[a];
+            if (!(t >= 0) || t >= (double)dims_[a] + 1) return SIZE_MAX;
+            k[a] = std::min(dims_[a] - 1, (size_t)t);
+        }
+        return k[0] + dims_[0] * (k[1] + dims_[1] * k[2]);
+    }
+
+    double origin_[3] = {0, 0, 0}, inv_h_[3] = {1, 1, 1};
+    size_t dims_[3] = {1, 1, 1};
+    std::vector<Rt::Vertex_handle> slots_;
+    std::vector<size_t> cell_of_;
+};
+
 void set_error(char* buf, size_t len, const char* msg) {
     if (buf == nullptr || len == 0) return;
     std::strncpy(buf, msg, len - 1);
@@ -57,18 +129,21 @@ extern "C" {
 const char* tp_cgal_version() { return CGAL_VERSION_STR; }
 
 // Builds the regular triangulation of n weighted points (xyz: 3n coordinates, w: n weights,
-// ids: n vertex ids). Returns an opaque handle, or null with a message in err.
-void* tp_rt_build(size_t n, const double* xyz, const double* w, const uint32_t* ids, char* err,
-                  size_t err_len) {
+// ids: n vertex ids; box: 6 numbers, the region where a grid of the inserted vertices speeds up
+// point location, or null). Returns an opaque handle, or null with a message in err.
+void* tp_rt_build(size_t n, const double* xyz, const double* w, const uint32_t* ids,
+                  const double* box, char* err, size_t err_len) {
     try {
         Rt rt;
+        HintGrid grid(n, xyz, box);
         for (size_t i = 0; i < n; ++i) {
             WPoint p(Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), w[i]);
-            Rt::Vertex_handle vh = rt.insert(p);
+            Rt::Vertex_handle vh = rt.insert(p, grid.hint(rt, i));
             if (vh == Rt::Vertex_handle()) continue;  // hidden at insertion
             // An existing vertex returned for a repeated point keeps its id: the new point is
             // the hidden one.
             if (vh->info().id == NO_ID) vh->info().id = ids[i];
+            grid.record(i, vh);
         }
         Result* r = new Result();
         r->dimension = rt.dimension();

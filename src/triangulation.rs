@@ -48,6 +48,7 @@ extern "C" {
         xyz: *const f64,
         w: *const f64,
         ids: *const u32,
+        bbox: *const f64,
         err: *mut c_char,
         err_len: usize,
     ) -> *mut c_void;
@@ -70,11 +71,14 @@ pub fn cgal_version() -> String {
 /// `ids[i]`, inserted one by one in the given order (no spatial sort), so that the cell and
 /// vertex order equal those of any code that inserts the same sequence into the same CGAL.
 ///
-/// Ids must be unique and `< u32::MAX`.
+/// Ids must be unique and `< u32::MAX`. `dense_box` (min and max corners), where most points
+/// lie, lets each point location start next to the new point; it changes only the speed, not
+/// the triangulation (the located cell does not depend on the walk's start).
 pub fn regular_triangulation(
     points: &[[f64; 3]],
     weights: &[f64],
     ids: &[u32],
+    dense_box: Option<([f64; 3], [f64; 3])>,
 ) -> Result<Triangulation, TriangulationError> {
     assert_eq!(points.len(), weights.len());
     assert_eq!(points.len(), ids.len());
@@ -93,6 +97,8 @@ pub fn regular_triangulation(
         }
     }
     let mut err = vec![0 as c_char; 512];
+    let bbox: Option<[f64; 6]> =
+        dense_box.map(|(lo, hi)| [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]]);
     // SAFETY: the pointers are valid for the lengths passed; the shim copies what it needs and
     // returns either null (with a message) or a handle we free below.
     unsafe {
@@ -101,6 +107,7 @@ pub fn regular_triangulation(
             points.as_ptr() as *const f64,
             weights.as_ptr(),
             ids.as_ptr(),
+            bbox.as_ref().map_or(std::ptr::null(), |b| b.as_ptr()),
             err.as_mut_ptr(),
             err.len(),
         );
@@ -156,7 +163,7 @@ mod tests {
             [0.0, 1.0, 0.0],
             [0.0, 0.0, 1.0],
         ];
-        let t = regular_triangulation(&pts, &[0.0; 4], &[10, 11, 12, 13]).unwrap();
+        let t = regular_triangulation(&pts, &[0.0; 4], &[10, 11, 12, 13], None).unwrap();
         assert_eq!(t.cells.len(), 1);
         assert!(t.hidden.is_empty());
         let mut v = t.cells[0];
@@ -175,8 +182,44 @@ mod tests {
             [0.25, 0.25, 0.25],
         ];
         // The centre point has a negative power distance advantage: all others are heavy.
-        let t = regular_triangulation(&pts, &[1.0, 1.0, 1.0, 1.0, 0.0], &[0, 1, 2, 3, 4]).unwrap();
+        let t = regular_triangulation(&pts, &[1.0, 1.0, 1.0, 1.0, 0.0], &[0, 1, 2, 3, 4], None)
+            .unwrap();
         assert_eq!(t.hidden, vec![4]);
+    }
+
+    #[test]
+    fn location_hints_do_not_change_the_triangulation() {
+        // A random cloud of weighted points plus six far "walls" inserted first, as the network
+        // does: the hinted build must give the same cells, in the same order, with the same
+        // vertex order and neighbours.
+        let mut state = 12345u64;
+        let mut unit = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pts = vec![
+            [-5e4, 0.5, 0.5],
+            [5e4, 0.5, 0.5],
+            [0.5, -5e4, 0.5],
+            [0.5, 5e4, 0.5],
+            [0.5, 0.5, -5e4],
+            [0.5, 0.5, 5e4],
+        ];
+        let mut w = vec![5e4 * 5e4; 6];
+        for _ in 0..3000 {
+            pts.push([unit(), unit(), unit()]);
+            let r = 0.01 + 0.02 * unit();
+            w.push(r * r);
+        }
+        let ids: Vec<u32> = (0..pts.len() as u32).collect();
+        let plain = regular_triangulation(&pts, &w, &ids, None).unwrap();
+        let hinted = regular_triangulation(&pts, &w, &ids, Some(([0.0; 3], [1.0; 3]))).unwrap();
+        assert!(plain.cells.len() > 10_000);
+        assert_eq!(plain.cells, hinted.cells);
+        assert_eq!(plain.neighbors, hinted.neighbors);
+        assert_eq!(plain.hidden, hinted.hidden);
     }
 
     #[test]
@@ -188,7 +231,7 @@ mod tests {
             [1.0, 1.0, 0.0],
         ];
         assert!(matches!(
-            regular_triangulation(&pts, &[0.0; 4], &[0, 1, 2, 3]),
+            regular_triangulation(&pts, &[0.0; 4], &[0, 1, 2, 3], None),
             Err(TriangulationError::Degenerate(2))
         ));
     }
@@ -201,6 +244,6 @@ mod tests {
             [0.0, 1.0, 0.0],
             [0.0, 0.0, 1.0],
         ];
-        assert!(regular_triangulation(&pts, &[0.0; 4], &[0, 1, 2, 3]).is_err());
+        assert!(regular_triangulation(&pts, &[0.0; 4], &[0, 1, 2, 3], None).is_err());
     }
 }

@@ -61,7 +61,7 @@ pub fn build_network(
         weights.push(r * r);
         ids.push(i as u32);
     }
-    let tri = regular_triangulation(&points, &weights, &ids)?;
+    let tri = regular_triangulation(&points, &weights, &ids, Some((bbox.min, bbox.max)))?;
     timings.triangulation_s = t0.elapsed().as_secs_f64();
 
     let vertex = |id: u32| -> CellVertex {
