@@ -199,13 +199,14 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
+        // Wall spheres of radius 5e4 tangent to the faces of the unit box from outside.
         let mut pts = vec![
             [-5e4, 0.5, 0.5],
-            [5e4, 0.5, 0.5],
+            [1.0 + 5e4, 0.5, 0.5],
             [0.5, -5e4, 0.5],
-            [0.5, 5e4, 0.5],
+            [0.5, 1.0 + 5e4, 0.5],
             [0.5, 0.5, -5e4],
-            [0.5, 0.5, 5e4],
+            [0.5, 0.5, 1.0 + 5e4],
         ];
         let mut w = vec![5e4 * 5e4; 6];
         for _ in 0..3000 {
@@ -216,7 +217,7 @@ mod tests {
         let ids: Vec<u32> = (0..pts.len() as u32).collect();
         let plain = regular_triangulation(&pts, &w, &ids, None).unwrap();
         let hinted = regular_triangulation(&pts, &w, &ids, Some(([0.0; 3], [1.0; 3]))).unwrap();
-        assert!(plain.cells.len() > 10_000);
+        assert!(plain.cells.len() > 10_000, "{} cells", plain.cells.len());
         assert_eq!(plain.cells, hinted.cells);
         assert_eq!(plain.neighbors, hinted.neighbors);
         assert_eq!(plain.hidden, hinted.hidden);
