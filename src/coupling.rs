@@ -202,25 +202,6 @@ impl ForceModel {
     }
 }
 
-/// The network, drainage input and drainage of a packing (one mesh of the coupled run).
-#[allow(clippy::too_many_arguments)]
-fn mesh_and_drain(
-    packing: &Packing,
-    profile: Profile,
-    options: &NetworkOptions,
-    faces: ReservoirFaces,
-    body_criterion: bool,
-    rules: Rules,
-    spec: &ScheduleSpec,
-    norm: Normalisation,
-    to_input: &dyn Fn(&PoreNetwork) -> DrainageNetwork,
-) -> Result<(PoreNetwork, DrainageNetwork, Drainage), CouplingError> {
-    let network = build_network(packing, None, options, faces, body_criterion)?;
-    let input = to_input(&network);
-    let drainage = drain(&input, profile, rules, spec, norm)?;
-    Ok((network, input, drainage))
-}
-
 /// What drainage the coupled run does (the scene's drainage part).
 pub struct DrainageSetup<'a> {
     pub profile: Profile,
@@ -234,6 +215,46 @@ pub struct DrainageSetup<'a> {
     pub surface_tension: f64,
     /// Turns a network into the drainage input (the pipeline's `drainage_input`).
     pub to_input: &'a dyn Fn(&PoreNetwork) -> DrainageNetwork,
+}
+
+impl DrainageSetup<'_> {
+    /// One mesh of the coupled run from the positions `packing`: network, drainage over the
+    /// whole schedule, and the force evaluator; adds the times to `timings`.
+    fn mesh(
+        &self,
+        packing: &Packing,
+        contact_lines: ContactLines,
+        timings: &mut CouplingTimings,
+    ) -> Result<(Mesh, ForceModel), CouplingError> {
+        let t = Instant::now();
+        let network = build_network(
+            packing,
+            None,
+            &self.options,
+            self.faces,
+            self.body_criterion,
+        )?;
+        let input = (self.to_input)(&network);
+        let drainage = drain(&input, self.profile, self.rules, self.spec, self.norm)?;
+        timings.mesh_s += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let model = ForceModel::new(
+            self.profile,
+            &network,
+            packing,
+            self.surface_tension,
+            contact_lines,
+        )?;
+        timings.forces_precompute_s += t.elapsed().as_secs_f64();
+        Ok((
+            Mesh {
+                network,
+                input,
+                drainage,
+            },
+            model,
+        ))
+    }
 }
 
 /// The steps whose forces the protocol records by default.
@@ -284,59 +305,18 @@ pub fn coupled_drainage(
     timings.stabilisation_s = t.elapsed().as_secs_f64();
 
     let start = dem.to_packing();
-    let t = Instant::now();
-    let (mut network, mut input, mut drainage) = mesh_and_drain(
-        &start,
-        setup.profile,
-        &setup.options,
-        setup.faces,
-        setup.body_criterion,
-        setup.rules,
-        setup.spec,
-        setup.norm,
-        setup.to_input,
-    )?;
-    timings.mesh_s = t.elapsed().as_secs_f64();
-    let t = Instant::now();
-    let mut model = ForceModel::new(
-        setup.profile,
-        &network,
-        &start,
-        setup.surface_tension,
-        params.contact_lines,
-    )?;
-    timings.forces_precompute_s = t.elapsed().as_secs_f64();
+    let (mut mesh, mut model) = setup.mesh(&start, params.contact_lines, &mut timings)?;
 
-    let n_steps = drainage.result.wrc.len();
+    let n_steps = mesh.drainage.result.wrc.len();
     let mut steps = Vec::with_capacity(n_steps);
     let mut forces = Vec::new();
     for k in 0..n_steps {
         let rebuilt = params.rebuild_every > 0 && k > 0 && k % params.rebuild_every == 0;
         if rebuilt {
-            let t = Instant::now();
-            let current = dem.to_packing();
-            (network, input, drainage) = mesh_and_drain(
-                &current,
-                setup.profile,
-                &setup.options,
-                setup.faces,
-                setup.body_criterion,
-                setup.rules,
-                setup.spec,
-                setup.norm,
-                setup.to_input,
-            )?;
-            model = ForceModel::new(
-                setup.profile,
-                &network,
-                &current,
-                setup.surface_tension,
-                params.contact_lines,
-            )?;
-            timings.mesh_s += t.elapsed().as_secs_f64();
+            (mesh, model) = setup.mesh(&dem.to_packing(), params.contact_lines, &mut timings)?;
         }
         let t = Instant::now();
-        let f = model.forces(&input, &drainage, k, params.gauge)?;
+        let f = model.forces(&mesh.input, &mesh.drainage, k, params.gauge)?;
         timings.forces_s += t.elapsed().as_secs_f64();
         for (id, v) in f.force.iter().enumerate() {
             dem.set_permanent_force(id, Vector3::new(v[0], v[1], v[2]));
@@ -357,11 +337,7 @@ pub fn coupled_drainage(
         progress(k + 1, n_steps);
     }
     Ok(CoupledRun {
-        mesh: Mesh {
-            network,
-            input,
-            drainage,
-        },
+        mesh,
         outcome: CoupledOutcome {
             start,
             steps,

@@ -30,20 +30,8 @@ fn cells_and_facets(case: &str) -> (Vec<[CellVertex; 4]>, Vec<[CellVertex; 3]>) 
     let options = NetworkOptions::for_profile(Profile::Yade);
     let net =
         build_network(&packing, None, &options, ReservoirFaces::default(), false).expect("network");
-    let n = packing.len();
     let walls: Walls = net.walls.expect("walls");
-    let vertex = |id: u32| -> CellVertex {
-        let id = id as usize;
-        if id >= n {
-            CellVertex::Wall(walls.0[id - n])
-        } else {
-            let c = packing.centers[id];
-            CellVertex::Sphere {
-                center: [c.x, c.y, c.z],
-                radius: packing.radii[id],
-            }
-        }
-    };
+    let vertex = |id: u32| CellVertex::of(id, &packing, &walls);
     let cells: Vec<[CellVertex; 4]> = net.pore_vertices.iter().map(|v| v.map(vertex)).collect();
     let facets = net
         .throat_pores

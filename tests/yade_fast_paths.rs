@@ -32,18 +32,7 @@ fn fast_paths_equal_the_plain_algorithms_on_reference_packings() {
         let options = NetworkOptions::for_profile(Profile::Yade);
         let net = build_network(&p, None, &options, Default::default(), true).unwrap();
         let walls = net.walls.unwrap();
-        let vertex = |id: u32| {
-            let id = id as usize;
-            if id >= p.len() {
-                CellVertex::Wall(walls.0[id - p.len()])
-            } else {
-                let c = p.centers[id];
-                CellVertex::Sphere {
-                    center: [c.x, c.y, c.z],
-                    radius: p.radii[id],
-                }
-            }
-        };
+        let vertex = |id: u32| CellVertex::of(id, &p, &walls);
         for (c, cell) in net.pore_vertices.iter().enumerate() {
             let v = cell.map(vertex);
             let fast = body_radius_yade(&v, false);

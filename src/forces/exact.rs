@@ -14,7 +14,7 @@ use super::facet::{
     area_vector, facet_of, facet_roles, project, sphere_edge_overlap, wall_of, weight,
 };
 use super::yade::circumcenters;
-use super::{cell_vertices, BodyForces, ForcesError, PhaseState};
+use super::{BodyForces, ForcesError, PhaseState};
 use crate::geometry::vec3::{add, cross, div, dot, norm, norm2, scale, sub, Vec3};
 use crate::geometry::CellVertex;
 use crate::network::{PoreNetwork, FACET_VERTICES};
@@ -380,12 +380,12 @@ impl ExactForces {
     /// parallel.
     pub fn new(net: &PoreNetwork, packing: &Packing) -> Result<Self, ForcesError> {
         super::check_network(net, packing)?;
-        let walls = net.walls.ok_or(ForcesError::NoWalls)?;
+        net.walls.ok_or(ForcesError::NoWalls)?;
         let centers = circumcenters(net, packing)?;
         let unit = (0..net.n_pores())
             .into_par_iter()
             .map(|c| {
-                let cell = cell_vertices(net, &walls, packing, c);
+                let cell = net.cell_vertices(packing, c);
                 let mut u = [[0.0; 3]; 4];
                 for j in 0..4 {
                     let nb = net.pore_neighbors[c][j];
@@ -414,7 +414,7 @@ impl ExactForces {
                 let j = (0..4)
                     .find(|&j| net.pore_throats[a][j] as usize == t)
                     .expect("pore_throats lists every throat of a pore");
-                let cell = cell_vertices(net, &walls, packing, a);
+                let cell = net.cell_vertices(packing, a);
                 let g = exact_facet(&cell, j, &centers[a], &centers[b]);
                 let bodies = FACET_VERTICES[j].map(|i| net.pore_vertices[a][i]);
                 ThroatTension::new(&facet_of(&cell, j), bodies, &g, net.throat_entry_radius[t])

@@ -92,10 +92,8 @@ pub use table::{forces_csv, read_forces_csv};
 pub use yade::YadeForces;
 
 use crate::geometry::vec3::{add, norm, Vec3};
-use crate::geometry::CellVertex;
 use crate::network::PoreNetwork;
 use crate::packing::Packing;
-use crate::walls::Walls;
 
 /// What can go wrong.
 #[derive(Debug, thiserror::Error)]
@@ -236,28 +234,6 @@ impl BodyForces {
             .map(norm)
             .fold(0.0, f64::max)
     }
-}
-
-/// The four vertices of cell `c` as geometry (spheres from `packing`, walls from `walls`).
-pub(crate) fn cell_vertices(
-    net: &PoreNetwork,
-    walls: &Walls,
-    packing: &Packing,
-    c: usize,
-) -> [CellVertex; 4] {
-    let n = net.n_spheres;
-    net.pore_vertices[c].map(|id| {
-        let id = id as usize;
-        if id >= n {
-            CellVertex::Wall(walls.0[id - n])
-        } else {
-            let p = packing.centers[id];
-            CellVertex::Sphere {
-                center: [p.x, p.y, p.z],
-                radius: packing.radii[id],
-            }
-        }
-    })
 }
 
 pub(crate) fn check_network(net: &PoreNetwork, packing: &Packing) -> Result<(), ForcesError> {

@@ -10,7 +10,7 @@
 //! `computeCapillaryForce()` on.
 
 use super::facet::{facet_geometry_yade, weighted_circumcenter, FacetGeometry};
-use super::{cell_vertices, BodyForces, ForcesError};
+use super::{BodyForces, ForcesError};
 use crate::geometry::vec3::{add, div, scale, sub, Vec3};
 use crate::geometry::CellVertex;
 use crate::network::{PoreNetwork, FACET_VERTICES};
@@ -72,10 +72,10 @@ pub(crate) fn circumcenters(
     net: &PoreNetwork,
     packing: &Packing,
 ) -> Result<Vec<Vec3>, ForcesError> {
-    let walls = net.walls.ok_or(ForcesError::NoWalls)?;
+    net.walls.ok_or(ForcesError::NoWalls)?;
     Ok((0..net.n_pores())
         .into_par_iter()
-        .map(|c| weighted_circumcenter(&cell_vertices(net, &walls, packing, c)))
+        .map(|c| weighted_circumcenter(&net.cell_vertices(packing, c)))
         .collect())
 }
 
@@ -83,12 +83,12 @@ impl YadeForces {
     /// The cache of `net` (built from `packing`). O(cells), parallel over cells.
     pub fn new(net: &PoreNetwork, packing: &Packing) -> Result<YadeForces, ForcesError> {
         super::check_network(net, packing)?;
-        let walls = net.walls.ok_or(ForcesError::NoWalls)?;
+        net.walls.ok_or(ForcesError::NoWalls)?;
         let centers = circumcenters(net, packing)?;
         let per_cell: Vec<([Vec3; 4], usize)> = (0..net.n_pores())
             .into_par_iter()
             .map(|c| {
-                let cell = cell_vertices(net, &walls, packing, c);
+                let cell = net.cell_vertices(packing, c);
                 cell_unit_forces(&cell, &net.pore_neighbors[c], &centers, c)
             })
             .collect();

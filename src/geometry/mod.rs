@@ -29,6 +29,22 @@ pub enum CellVertex {
 }
 
 impl CellVertex {
+    /// Vertex `id` of a network of `packing` in the box of `walls`: sphere `id` for
+    /// `id < N`, wall `id − N` otherwise.
+    pub fn of(id: u32, packing: &crate::packing::Packing, walls: &crate::walls::Walls) -> Self {
+        let id = id as usize;
+        let n = packing.len();
+        if id >= n {
+            CellVertex::Wall(walls.0[id - n])
+        } else {
+            let c = packing.centers[id];
+            CellVertex::Sphere {
+                center: [c.x, c.y, c.z],
+                radius: packing.radii[id],
+            }
+        }
+    }
+
     /// The point the triangulation uses: the sphere centre, or the far centre of a wall.
     pub fn point(&self) -> Vec3 {
         match self {

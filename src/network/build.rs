@@ -64,19 +64,9 @@ pub fn build_network(
     let tri = regular_triangulation(&points, &weights, &ids, Some((bbox.min, bbox.max)))?;
     timings.triangulation_s = t0.elapsed().as_secs_f64();
 
-    let vertex = |id: u32| -> CellVertex {
-        let id = id as usize;
-        if id >= n {
-            CellVertex::Wall(walls.0[id - n])
-        } else {
-            let c = packing.centers[id];
-            CellVertex::Sphere {
-                center: [c.x, c.y, c.z],
-                radius: packing.radii[id],
-            }
-        }
+    let cell_vertices = |c: usize| -> [CellVertex; 4] {
+        tri.cells[c].map(|id| CellVertex::of(id, packing, &walls))
     };
-    let cell_vertices = |c: usize| -> [CellVertex; 4] { tri.cells[c].map(vertex) };
 
     // Counts, reservoirs, volumes.
     let t1 = Instant::now();

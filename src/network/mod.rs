@@ -166,6 +166,19 @@ impl PoreNetwork {
         k
     }
 
+    /// The four vertices of pore `c` as geometry (the packing the network was built from).
+    pub fn cell_vertices(
+        &self,
+        packing: &crate::packing::Packing,
+        c: usize,
+    ) -> [crate::geometry::CellVertex; 4] {
+        let walls = self
+            .walls
+            .as_ref()
+            .expect("a network built from a packing has walls");
+        self.pore_vertices[c].map(|id| crate::geometry::CellVertex::of(id, packing, walls))
+    }
+
     /// Number of pores by number of wall vertices (0..=3; 4 never occurs).
     pub fn pores_by_walls(&self) -> [usize; 5] {
         let mut c = [0; 5];
