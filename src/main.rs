@@ -369,11 +369,43 @@ fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
         staged.add("events.csv", drainage::events_csv(keys, ev)?);
         staged.add("pore_events.csv", drainage::pore_events_csv(keys, ev)?);
     }
+    let last = d.result.wrc.last();
+    let run_json = serde_json::json!({
+        "program": "twophase",
+        "version": env!("CARGO_PKG_VERSION"),
+        "profile": profile.name(),
+        "network": dir.display().to_string(),
+        "convention": format!("{:?}", args.convention).to_lowercase(),
+        "rules": {"criterion": format!("{:?}", rules.criterion), "trapping": rules.trapping,
+                  "w_reservoir_passable": rules.w_reservoir_passable},
+        "normalisation": {"surface_tension": norm.surface_tension, "length": norm.length},
+        "schedule": format!("{:?}", args.schedule),
+        "command": twophase::output::command_line(),
+        "date": twophase::output::utc_now(),
+        "counts": {"pores": net.n_pores(), "throats": net.n_throats(), "steps": d.result.wrc.len(),
+                   "events": d.events.as_ref().map(|e| e.events.len())},
+        "final": last.map(|w| serde_json::json!({"pc": w.pc, "sw": w.sw, "n_drained": w.n_drained, "n_trapped": w.n_trapped})),
+        "timings": {"read_s": t_read.as_secs_f64(), "drainage_s": t_drain.as_secs_f64()},
+    });
+    staged.add("run.json", serde_json::to_string_pretty(&run_json)?);
     staged
         .commit(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
+    // The WRC figure (a missing font is only a warning here: the tables are the result).
+    let curve = twophase::plot::Curve {
+        label: format!("{} profile", profile.name()),
+        points: d.result.wrc.iter().map(|w| (w.sw, w.pc_norm)).collect(),
+    };
+    let fig = twophase::plot::Figure {
+        title: "Water retention",
+        x_label: "wetting saturation sw",
+        y_label: "normalised capillary pressure pc·L/γ",
+        curves: std::slice::from_ref(&curve),
+    };
+    if let Err(e) = twophase::plot::draw(&args.out.join("wrc"), &fig) {
+        eprintln!("warning: {e}");
+    }
 
-    let last = d.result.wrc.last();
     println!(
         "drained {} pores / {} throats ({} profile, {:?} convention): {} steps, final sw {}, {} drained, {} trapped; read {:.3} s, drainage {:.3} s",
         net.n_pores(),
