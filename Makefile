@@ -56,7 +56,8 @@ bench: build deps-yade
 	PACKING=reference-data/bench40k/packing.txt OUT=target/bench/yade-bench40k.json yade -x -n yade-scripts/bench_yade.py
 	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-dem-n1000.json yade -x -n yade-scripts/dem_bench.py
 	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-dem-n5000.json yade -x -n yade-scripts/dem_bench.py
-	$(CARGO) bench --bench network --bench drainage --bench dem
+	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-coupled-n1000 FORCE_STEPS=none yade -x -n yade-scripts/drainage_dem.py
+	$(CARGO) bench --bench network --bench drainage --bench dem --bench forces --bench coupled
 	python3 scripts/bench_report.py target/bench target/criterion
 
 clean-results:

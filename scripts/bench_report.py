@@ -31,6 +31,15 @@ def yade_timing(bench_dir, case, key):
         return json.load(f)["timings"].get(key)
 
 
+def yade_run_timing(bench_dir, name, key):
+    """A timing from the run.json of a Yade results directory in BENCH_DIR."""
+    path = os.path.join(bench_dir, name, "run.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)["timings"].get(key)
+
+
 def fmt(t):
     if t is None:
         return "—"
@@ -56,6 +65,10 @@ def main():
         y = yade_timing(bench_dir, *yade) if yade else None
         ratio = "%.1f×" % (y / rust) if (rust and y) else "—"
         print("%-62s %12s %12s %9s" % (work, fmt(rust), fmt(y), ratio))
+    rust = criterion_mean_s(crit_dir, "coupled", "n1000/yade-150")
+    y = yade_run_timing(bench_dir, "yade-coupled-n1000", "total_s")
+    ratio = "%.1f×" % (y / rust) if (rust and y) else "—"
+    print("%-62s %12s %12s %9s" % ("coupled drainage, N=1000, 150 steps (whole run)", fmt(rust), fmt(y), ratio))
     for extra in sorted(glob.glob(os.path.join(bench_dir, "rows-*.txt"))):
         with open(extra) as f:
             sys.stdout.write(f.read())
