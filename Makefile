@@ -49,6 +49,11 @@ match: build deps-yade
 
 reference: deps-yade
 	for c in $(CASES); do SKIP_PACKING=1 yade-scripts/make_case.sh reference-data/$$c; done
+	python3 yade-scripts/rerun_recorded.py $(foreach c,$(CASES),$(wildcard reference-data/$(c)/yade-forces*))
+	for c in $(CASES); do python3 yade-scripts/forces_provenance.py reference-data/$$c; done
+	@echo "The coupled references (reference-data/n1000/yade-coupled*, ~3 min per run) are re-made with:"
+	@echo "  PACKING=reference-data/n1000/packing.txt OUT=reference-data/n1000/yade-coupled yade -x -n yade-scripts/drainage_dem.py"
+	@echo "  and PERTURB=<p> for yade-coupled-perturbed (1e-12) and yade-coupled-scatter/perturb<p>; see provenance [coupled]."
 
 bench: build deps-yade
 	@mkdir -p target/bench

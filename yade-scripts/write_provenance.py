@@ -25,6 +25,56 @@ def num(x):
     return repr(float(x))
 
 
+# The tables this script writes; every other table of an existing provenance.toml (e.g. [forces]
+# from forces_provenance.py, [coupled] from the coupled runs) is kept as it is.
+WRITTEN = ("packing", "network", "drainage", "bench")
+
+
+def kept_sections(path, written):
+    """The lines of the tables of `path` whose top-level name is not in `written`, in file
+    order, each with the comment lines just above its header."""
+    if not os.path.exists(path):
+        return []
+    kept, keep, pending = [], False, []
+    for line in open(path).read().splitlines():
+        stripped = line.strip()
+        if stripped.startswith("[") and not stripped.startswith("[["):
+            name = stripped.strip("[]").split("]")[0].split(".")[0].strip()
+            keep = name not in written
+            if keep:
+                kept.append("")
+                kept.extend(pending)
+            pending = []
+            if keep:
+                kept.append(line)
+        elif stripped.startswith("#") or not stripped:
+            # A comment block belongs to the next table when it directly precedes it.
+            if stripped:
+                pending.append(line)
+            else:
+                if keep:
+                    kept.extend(pending)
+                pending = []
+        else:
+            if keep:
+                kept.extend(pending)
+                kept.append(line)
+            pending = []
+    return kept
+
+
+def existing_note(path):
+    """The top-level `note` of an existing provenance.toml (kept when no new note is given)."""
+    if not os.path.exists(path):
+        return ""
+    for line in open(path).read().splitlines():
+        if line.startswith("["):
+            break
+        if line.startswith("note = "):
+            return json.loads(line[len("note = "):])
+    return ""
+
+
 def packing_header(path):
     h = {}
     with open(path) as f:
@@ -43,6 +93,8 @@ def main():
         tc.die("usage: write_provenance.py CASE_DIR [note ...]")
     case = sys.argv[1].rstrip("/")
     note = " ".join(sys.argv[2:])
+    if not note:
+        note = existing_note(os.path.join(case, "provenance.toml"))
     packing = os.path.join(case, "packing.txt")
     if not os.path.isfile(packing):
         tc.die("%s does not exist" % packing)
@@ -144,6 +196,7 @@ def main():
         out.append("initialization_s = %s" % num(d["timings"]["initialization_s"]))
         out.append("invasion_loop_s = %s  # %d invasion() calls" % (num(d["timings"]["invasion_loop_s"]), d["steps"]))
         out.append("load_average = [%s]" % ", ".join(num(x) for x in d.get("load_average") or []))
+    out.extend(kept_sections(os.path.join(case, "provenance.toml"), WRITTEN))
     tc.write_file_atomic(os.path.join(case, "provenance.toml"), "\n".join(out) + "\n")
     print("wrote %s" % os.path.join(case, "provenance.toml"))
 
