@@ -309,3 +309,47 @@ fn generated_packing_has_the_psd_and_the_target_porosity() {
         assert!(e.min[a] > report.bbox.min[a] - 0.01 && e.max[a] < report.bbox.max[a] + 0.01);
     }
 }
+
+#[test]
+fn parallel_path_gives_the_serial_bits() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference-data/n1000/packing.txt");
+    let (packing, _) = twophase::packing::read_packing(&path).unwrap();
+    let run = |threads: usize, parallel_min_spheres: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut dem = Dem::new(
+                &packing,
+                &packing.extents(),
+                FrictMat::default(),
+                FrictMat::frictionless_wall(),
+                DemParams {
+                    parallel_min_spheres,
+                    ..DemParams::default()
+                },
+            )
+            .unwrap();
+            dem.control.max_vel = 10.0;
+            dem.set_isotropic_stress(-2e5);
+            dem.run(300);
+            dem.set_contact_friction(0.2);
+            dem.set_oedometer(2, -4e5);
+            dem.run(300);
+            let contacts: Vec<_> = dem.sphere_contacts().collect();
+            (
+                dem.to_packing(),
+                dem.velocities(),
+                dem.forces(),
+                dem.torques(),
+                contacts,
+            )
+        })
+    };
+    let serial = run(1, usize::MAX);
+    assert!(serial.4.len() > 1500, "{} contacts", serial.4.len());
+    assert_eq!(serial, run(1, 0));
+    assert_eq!(serial, run(2, 0));
+}

@@ -202,6 +202,41 @@ pub fn wall_sphere_geometry(
     })
 }
 
+/// One step of a frictionless wall–sphere contact (`tan φ = 0`), fused: the geometry of
+/// [`wall_sphere_geometry`] without shear terms, then [`cundall_strack`], whose shear force is
+/// then zero and whose torques vanish (the force is along the normal). Returns the normal force
+/// on the wall along its axis (`−kn un · inward`; the sphere receives the opposite), or `None`
+/// when the pair does not touch or the contact opens (then erased).
+///
+/// `new_phys` gives the physics of a contact created at this step; it must be frictionless.
+#[inline]
+pub fn wall_sphere_frictionless_step(
+    state: &mut ContactState,
+    wall: &WallPlane,
+    x: &V3,
+    r: f64,
+    new_phys: impl FnOnce() -> ContactPhysics,
+) -> Option<f64> {
+    let distance = wall.inward * (x[wall.axis] - wall.position);
+    let penetration = r - distance;
+    if penetration < 0.0 {
+        if state.active {
+            *state = ContactState::default();
+        }
+        return None;
+    }
+    if !state.active {
+        state.active = true;
+        state.phys = new_phys();
+        state.shear_force = V3::zeros();
+    }
+    let mut normal = V3::zeros();
+    normal[wall.axis] = wall.inward;
+    state.normal = normal;
+    state.penetration = penetration;
+    Some(-(wall.inward * (state.phys.kn * penetration.max(0.0))))
+}
+
 /// Forces of one step of a contact, with the torques they exert.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForce {
@@ -624,6 +659,52 @@ mod tests {
         let g = wall_sphere_geometry(&s, &wall, &V3::new(0.0, 0.0, r - pen), r, &k, 1e-3, true)
             .unwrap();
         assert!(g.shear_increment.norm() < 1e-15);
+    }
+
+    #[test]
+    fn frictionless_wall_step_matches_geometry_plus_law() {
+        let phys = ContactPhysics {
+            kn: 3e6,
+            ks: 1e6,
+            tan_phi: 0.0,
+        };
+        for (k, z) in [9.2, 9.55, 9.62, 9.7, 9.4, 9.58].into_iter().enumerate() {
+            for inward in [1.0, -1.0] {
+                let wall = WallPlane {
+                    axis: k % 3,
+                    inward,
+                    position: 10.0 * inward.min(0.0).abs() + 0.2 * inward,
+                    velocity: 0.1,
+                };
+                let mut x = V3::new(0.3, -0.2, 0.1);
+                x[wall.axis] = if inward > 0.0 { z - 9.0 } else { z };
+                let mut a = ContactState::default();
+                if k % 2 == 1 {
+                    a.active = true;
+                    a.phys = phys;
+                    a.normal[wall.axis] = inward;
+                }
+                let mut b = a;
+                let k = Kinematics {
+                    vel: V3::new(0.1, 0.2, 0.3),
+                    ang_vel: V3::new(-1.0, 2.0, 0.5),
+                };
+                let full = wall_sphere_geometry(&a, &wall, &x, 0.5, &k, 1e-3, false)
+                    .and_then(|g| cundall_strack(&mut a, &g, || phys));
+                let fast = wall_sphere_frictionless_step(&mut b, &wall, &x, 0.5, || phys);
+                assert_eq!(a, b);
+                assert_eq!(full.is_some(), fast.is_some());
+                if let (Some(f), Some(fw)) = (full, fast) {
+                    assert_eq!(f.force[wall.axis].to_bits(), fw.to_bits());
+                    for c in 0..3 {
+                        if c != wall.axis {
+                            assert_eq!(f.force[c], 0.0);
+                        }
+                    }
+                    assert_eq!(f.torque2, V3::zeros());
+                }
+            }
+        }
     }
 
     #[test]

@@ -9,11 +9,13 @@
 //! 5. leapfrog integration with Cundall damping (`NewtonIntegrator`).
 
 use super::contact::{
-    cundall_strack, sphere_sphere_step, wall_sphere_geometry, ContactForce, ContactState,
-    Kinematics, WallPlane,
+    cundall_strack, wall_sphere_frictionless_step, wall_sphere_geometry, ContactState, Kinematics,
+    WallPlane,
 };
-use super::material::{contact_physics, FrictMat};
+use super::integrate::{integrate_run, Leapfrog, Loads, RunMaxima};
+use super::material::{contact_physics, ContactPhysics, FrictMat};
 use super::neighbors::{carry_over, sphere_pairs};
+use super::pairs::{Bodies, SpherePairs};
 use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
 use crate::packing::{Aabb, Packing};
 use nalgebra::Vector3;
@@ -84,19 +86,6 @@ pub struct EquilibriumReport {
     pub stress_error: f64,
 }
 
-/// Runs of pairs of the parallel force computation (fixed, so results do not depend on the
-/// thread count).
-const FORCE_CHUNKS: usize = 4;
-
-/// One run of pairs and the force buffers of the bodies it touches (`lo..lo + len`).
-#[derive(Clone, Debug)]
-struct ForceChunk {
-    first_pair: usize,
-    lo: usize,
-    force: Vec<V3>,
-    torque: Vec<V3>,
-}
-
 #[derive(Clone, Copy, Debug)]
 struct CompactionState {
     params: CompactionParams,
@@ -124,17 +113,17 @@ pub struct Dem {
     torque: Vec<V3>,
     perm_force: Vec<V3>,
     perm_torque: Vec<V3>,
+    /// False while no permanent force or torque was ever set on a sphere (then adding them,
+    /// all +0.0, would change nothing and is skipped).
+    perm_any: bool,
     /// Kinematic spheres (Yade's `blockedDOFs = 'xyzXYZ'`): they move with their velocity only.
     fixed: Vec<bool>,
     walls: [Wall; 6],
     // internal sphere order (spatially coherent, for the caches): internal → external id and back
     order: Vec<u32>,
     index: Vec<u32>,
-    // sphere–sphere pairs in the Verlet list, sorted by (i, j)
-    pair_keys: Vec<(u32, u32)>,
-    pair_state: Vec<ContactState>,
-    // the parallel path's fixed split of the pairs, each with its own force buffers
-    chunks: Vec<ForceChunk>,
+    // sphere–sphere pairs in the Verlet list, sorted by (i, j), with their contacts
+    pairs: SpherePairs,
     // sphere–wall pairs, sorted by (sphere, wall)
     wall_keys: Vec<(u32, u8)>,
     wall_state: Vec<ContactState>,
@@ -143,7 +132,14 @@ pub struct Dem {
     ref_pos: Vec<V3>,
     ref_radius: Vec<f64>,
     ref_wall: [f64; 6],
+    /// Upper bound of max_b (|x_b − x_ref| + r_b − r_ref).
     max_move: f64,
+    /// Motion accumulator of the sphere pairs (see `SpherePairs::step_serial`): per step the
+    /// largest |v| dt with round-off, plus any radius growth.
+    motion: f64,
+    /// Largest coordinate magnitude a sphere can have before the next rebuild (for the
+    /// round-off of a position update).
+    coord_scale: f64,
     needs_rebuild: bool,
     rebuilds: u64,
     // time stepping
@@ -254,13 +250,12 @@ impl Dem {
             torque: vec![V3::zeros(); n],
             perm_force: vec![V3::zeros(); n],
             perm_torque: vec![V3::zeros(); n],
+            perm_any: false,
             fixed: vec![false; n],
             walls,
             order,
             index,
-            pair_keys: Vec::new(),
-            pair_state: Vec::new(),
-            chunks: Vec::new(),
+            pairs: SpherePairs::default(),
             wall_keys: Vec::new(),
             wall_state: Vec::new(),
             skin: 0.0,
@@ -268,6 +263,8 @@ impl Dem {
             ref_radius: Vec::new(),
             ref_wall: [0.0; 6],
             max_move: 0.0,
+            motion: 0.0,
+            coord_scale: 0.0,
             needs_rebuild: true,
             rebuilds: 0,
             dt,
@@ -352,7 +349,7 @@ impl Dem {
     }
     /// Number of sphere–sphere and sphere–wall pairs in the Verlet list.
     pub fn pair_counts(&self) -> (usize, usize) {
-        (self.pair_keys.len(), self.wall_keys.len())
+        (self.pairs.len(), self.wall_keys.len())
     }
     /// The current packing (centres and radii).
     pub fn to_packing(&self) -> Packing {
@@ -415,28 +412,24 @@ impl Dem {
     /// Number of active contacts (sphere–sphere, sphere–wall).
     pub fn contact_counts(&self) -> (usize, usize) {
         (
-            self.pair_state.iter().filter(|c| c.active).count(),
+            self.pairs.active_count(),
             self.wall_state.iter().filter(|c| c.active).count(),
         )
     }
     /// Active sphere–sphere contacts: ids `(a, b)`, `a < b`, and the state seen from `a` as
     /// body 1 (normal from `a` to `b`; shear force the one acting on `b`'s side as Yade's).
     pub fn sphere_contacts(&self) -> impl Iterator<Item = ((u32, u32), ContactState)> + '_ {
-        self.pair_keys
-            .iter()
-            .zip(&self.pair_state)
-            .filter(|(_, c)| c.active)
-            .map(|(&(i, j), c)| {
-                let (a, b) = (self.order[i as usize], self.order[j as usize]);
-                if a < b {
-                    ((a, b), *c)
-                } else {
-                    let mut f = *c;
-                    f.normal = -f.normal;
-                    f.shear_force = -f.shear_force;
-                    ((b, a), f)
-                }
-            })
+        self.pairs.contacts().map(|((i, j), c)| {
+            let (a, b) = (self.order[i as usize], self.order[j as usize]);
+            if a < b {
+                ((a, b), c)
+            } else {
+                let mut f = c;
+                f.normal = -f.normal;
+                f.shear_force = -f.shear_force;
+                ((b, a), f)
+            }
+        })
     }
     /// Active sphere–wall contacts: (sphere id, wall k) and state (the wall is body 1).
     pub fn wall_contacts(&self) -> impl Iterator<Item = ((u32, u8), ContactState)> + '_ {
@@ -459,9 +452,9 @@ impl Dem {
                 n += 1;
             }
         }
-        let mut sum_contact = 0.0;
-        let mut count = 0usize;
-        for c in self.pair_state.iter().chain(&self.wall_state) {
+        // the same running sum over the sphere contacts (in pair order), then the wall contacts
+        let (mut sum_contact, mut count) = self.pairs.force_magnitudes();
+        for c in &self.wall_state {
             if c.active {
                 sum_contact += (c.normal_force() + c.shear_force).norm();
                 count += 1;
@@ -482,6 +475,7 @@ impl Dem {
         if id < n {
             let k = self.internal(id);
             self.perm_force[k] = f;
+            self.perm_any = true;
         } else {
             self.walls[id - n].perm_force = f;
         }
@@ -490,11 +484,13 @@ impl Dem {
     pub fn set_permanent_torque(&mut self, id: usize, t: V3) {
         let k = self.internal(id);
         self.perm_torque[k] = t;
+        self.perm_any = true;
     }
     /// Remove every permanent force and torque.
     pub fn clear_permanent_forces(&mut self) {
         self.perm_force.iter_mut().for_each(|f| *f = V3::zeros());
         self.perm_torque.iter_mut().for_each(|f| *f = V3::zeros());
+        self.perm_any = false;
         for w in &mut self.walls {
             w.perm_force = V3::zeros();
         }
@@ -534,11 +530,7 @@ impl Dem {
         self.sphere_material.friction_angle = angle;
         let t_ss = angle.tan();
         let t_sw = angle.min(self.wall_material.friction_angle).tan();
-        for c in &mut self.pair_state {
-            if c.active {
-                c.phys.tan_phi = t_ss;
-            }
-        }
+        self.pairs.set_tan_phi(t_ss);
         for c in &mut self.wall_state {
             if c.active {
                 c.phys.tan_phi = t_sw;
@@ -562,12 +554,18 @@ impl Dem {
     pub fn grow_particles(&mut self, m: f64) {
         let m3 = m * m * m;
         let m5 = m3 * m * m;
+        let mut growth: f64 = 0.0;
         for i in 0..self.len() {
+            let r = self.radius[i];
             self.radius[i] *= m;
+            growth = growth.max(self.radius[i] - r);
             self.mass[i] *= m3;
             self.inertia[i] *= m5;
         }
-        for c in self.pair_state.iter_mut().chain(self.wall_state.iter_mut()) {
+        // a pair's gap closes by at most twice the largest growth (with margin for round-off)
+        self.motion += growth * (1.0 + 1e-12);
+        self.pairs.scale_stiffness(m);
+        for c in self.wall_state.iter_mut() {
             if c.active {
                 c.phys.kn *= m;
                 c.phys.ks *= m;
@@ -677,29 +675,16 @@ impl Dem {
 
     // ---------------------------------------------------------------- 1. detection
 
+    #[inline(never)]
     fn rebuild_neighbors(&mut self) {
         let n = self.len();
         let r_min = self.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         self.skin = self.params.skin_factor * r_min;
         let parallel = self.parallel();
         let keys = sphere_pairs(&self.pos, &self.radius, self.skin, parallel);
-        let state = carry_over(&self.pair_keys, &self.pair_state, &keys);
-        // the parallel path's chunks: FORCE_CHUNKS equal runs of pairs; a run of pairs sorted by
-        // i touches bodies from its first i to its largest j
-        let mut chunks = Vec::new();
-        if parallel && !keys.is_empty() {
-            let per = keys.len().div_ceil(FORCE_CHUNKS);
-            for (c, run) in keys.chunks(per).enumerate() {
-                let lo = run[0].0 as usize;
-                let hi = run.iter().map(|k| k.1 as usize).max().unwrap() + 1;
-                chunks.push(ForceChunk {
-                    first_pair: c * per,
-                    lo,
-                    force: vec![V3::zeros(); hi - lo],
-                    torque: vec![V3::zeros(); hi - lo],
-                });
-            }
-        }
+        self.pairs
+            .rebuild(keys, &self.pos, &self.radius, self.motion);
+        self.coord_scale = self.pos.iter().map(|x| x.amax()).fold(0.0, f64::max) + self.skin;
         // sphere–wall pairs within the skin
         let mut wkeys = Vec::new();
         for i in 0..n {
@@ -712,9 +697,6 @@ impl Dem {
             }
         }
         let wstate = carry_over(&self.wall_keys, &self.wall_state, &wkeys);
-        self.pair_keys = keys;
-        self.pair_state = state;
-        self.chunks = chunks;
         self.wall_keys = wkeys;
         self.wall_state = wstate;
         self.ref_pos = self.pos.clone();
@@ -729,139 +711,66 @@ impl Dem {
 
     /// Contact forces and torques of this step, with the permanent forces, per sphere and wall.
     ///
-    /// Serial: each contact adds its force to its two bodies as it is computed, in pair order.
-    /// Parallel: the pairs are cut into `FORCE_CHUNKS` fixed runs, each adding into its own
-    /// buffers in pair order, and the buffers are summed per body in run order — a split that
-    /// does not depend on the number of threads, so the result does not either. Then the wall
-    /// contacts in (sphere, wall) order, then the permanent forces.
+    /// Sphere contacts first ([`SpherePairs`]: in pair order, on the serial and the parallel
+    /// path alike, so both give the same bits), then the wall contacts in (sphere, wall) order,
+    /// then the permanent forces.
+    #[inline(never)]
     fn compute_forces(&mut self) {
         let dt = self.dt;
-        let parallel = self.parallel();
+        let bodies = Bodies::new(&self.pos, &self.radius, &self.vel, &self.ang_vel);
+        let (force, torque) = (&mut self.force, &mut self.torque);
+        let (material, motion) = (&self.sphere_material, self.motion);
+        if self.pos.len() >= self.params.parallel_min_spheres {
+            self.pairs
+                .step_parallel(&bodies, dt, material, motion, force, torque);
+        } else {
+            force.iter_mut().for_each(|f| *f = V3::zeros());
+            torque.iter_mut().for_each(|t| *t = V3::zeros());
+            self.pairs
+                .step_serial(&bodies, dt, material, motion, force, torque);
+        }
         let (pos, vel, ang_vel, radius) = (&self.pos, &self.vel, &self.ang_vel, &self.radius);
-        assert!(vel.len() == pos.len() && ang_vel.len() == pos.len() && radius.len() == pos.len());
         let (ms, mw) = (self.sphere_material, self.wall_material);
-        let pair_keys = &self.pair_keys;
-        let n = pos.len();
-        let pair_kernel = |p: usize, state: &mut ContactState| -> Option<ContactForce> {
-            let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
-            assert!(i < n && j < n);
-            // SAFETY: just checked; one check instead of eight in the hottest loop
-            let (xi, xj, ri, rj) = unsafe {
-                (
-                    pos.get_unchecked(i),
-                    pos.get_unchecked(j),
-                    *radius.get_unchecked(i),
-                    *radius.get_unchecked(j),
-                )
-            };
-            if !state.active {
-                // most listed pairs do not touch: reject before touching anything else
-                let reach = ri + rj;
-                if reach * reach - (xj - xi).norm_squared() < 0.0 {
-                    return None;
-                }
-            }
-            // SAFETY: i, j < n as above, and vel, ang_vel have n entries like pos
-            let (k1, k2) = unsafe {
-                (
-                    Kinematics {
-                        vel: *vel.get_unchecked(i),
-                        ang_vel: *ang_vel.get_unchecked(i),
-                    },
-                    Kinematics {
-                        vel: *vel.get_unchecked(j),
-                        ang_vel: *ang_vel.get_unchecked(j),
-                    },
-                )
-            };
-            sphere_sphere_step(state, xi, ri, &k1, xj, rj, &k2, dt, || {
-                contact_physics(&ms, ri, &ms, rj)
-            })
-        };
-        let walls = &self.walls;
-        let wall_kernel = |key: &(u32, u8), state: &mut ContactState| -> Option<ContactForce> {
+        let mut wall_force = [V3::zeros(); 6];
+        let new_wall_frictionless = ms.friction_angle.min(mw.friction_angle) == 0.0;
+        for (key, state) in self.wall_keys.iter().zip(self.wall_state.iter_mut()) {
             let i = key.0 as usize;
-            let plane = &walls[key.1 as usize].plane;
+            let plane = &self.walls[key.1 as usize].plane;
+            let new_phys = || contact_physics(&mw, radius[i], &ms, radius[i]);
+            let frictionless = if state.active {
+                state.phys.tan_phi == 0.0
+            } else {
+                new_wall_frictionless
+            };
+            if frictionless {
+                // Yade's frictionless walls: force along the wall's axis only, no torque
+                if let Some(f) =
+                    wall_sphere_frictionless_step(state, plane, &pos[i], radius[i], new_phys)
+                {
+                    force[i][plane.axis] -= f;
+                    wall_force[key.1 as usize][plane.axis] += f;
+                }
+                continue;
+            }
             let k = Kinematics {
                 vel: vel[i],
                 ang_vel: ang_vel[i],
             };
-            let with_shear = if state.active {
-                state.phys.tan_phi != 0.0
-            } else {
-                ms.friction_angle.min(mw.friction_angle) != 0.0
+            let Some(g) = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt, true)
+            else {
+                continue;
             };
-            let g = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt, with_shear)?;
-            cundall_strack(state, &g, || {
-                contact_physics(&mw, radius[i], &ms, radius[i])
-            })
-        };
-        let mut wall_force = [V3::zeros(); 6];
-        let (force, torque) = (&mut self.force, &mut self.torque);
-        if parallel && !self.chunks.is_empty() {
-            // each chunk of pairs adds into its own buffers, in pair order; the buffers are then
-            // summed per body in chunk order: the same bits on any number of threads
-            let per = self.pair_keys.len().div_ceil(FORCE_CHUNKS);
-            self.chunks
-                .par_iter_mut()
-                .zip(self.pair_state.par_chunks_mut(per))
-                .for_each(|(ch, states)| {
-                    ch.force.iter_mut().for_each(|f| *f = V3::zeros());
-                    ch.torque.iter_mut().for_each(|t| *t = V3::zeros());
-                    for (k, state) in states.iter_mut().enumerate() {
-                        let p = ch.first_pair + k;
-                        if let Some(c) = pair_kernel(p, state) {
-                            let i = pair_keys[p].0 as usize - ch.lo;
-                            let j = pair_keys[p].1 as usize - ch.lo;
-                            ch.force[i] += c.force;
-                            ch.torque[i] += c.torque1;
-                            ch.force[j] -= c.force;
-                            ch.torque[j] += c.torque2;
-                        }
-                    }
-                });
-            let chunks = &self.chunks;
-            force
-                .par_iter_mut()
-                .zip(torque.par_iter_mut())
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(|(b, (f, t))| {
-                    let mut fs = V3::zeros();
-                    let mut ts = V3::zeros();
-                    for ch in chunks {
-                        if b >= ch.lo && b < ch.lo + ch.force.len() {
-                            fs += ch.force[b - ch.lo];
-                            ts += ch.torque[b - ch.lo];
-                        }
-                    }
-                    *f = fs;
-                    *t = ts;
-                });
-        } else {
-            force.iter_mut().for_each(|f| *f = V3::zeros());
-            torque.iter_mut().for_each(|t| *t = V3::zeros());
-            for (p, state) in self.pair_state.iter_mut().enumerate() {
-                if let Some(c) = pair_kernel(p, state) {
-                    let (i, j) = (pair_keys[p].0 as usize, pair_keys[p].1 as usize);
-                    force[i] += c.force;
-                    torque[i] += c.torque1;
-                    force[j] -= c.force;
-                    torque[j] += c.torque2;
-                }
-            }
-        }
-        for (key, state) in self.wall_keys.iter().zip(self.wall_state.iter_mut()) {
-            if let Some(c) = wall_kernel(key, state) {
-                let i = key.0 as usize;
+            if let Some(c) = cundall_strack(state, &g, new_phys) {
                 force[i] -= c.force;
                 torque[i] += c.torque2;
                 wall_force[key.1 as usize] += c.force;
             }
         }
-        for b in 0..force.len() {
-            force[b] += self.perm_force[b];
-            torque[b] += self.perm_torque[b];
+        if self.perm_any {
+            for b in 0..force.len() {
+                force[b] += self.perm_force[b];
+                torque[b] += self.perm_torque[b];
+            }
         }
         for (w, f) in self.walls.iter_mut().zip(wall_force) {
             w.force = f + w.perm_force;
@@ -880,26 +789,26 @@ impl Dem {
     /// `Σ (kn − ks) n_a² + ks` and rotational stiffness `Σ ks (1 − n_a²) r²` over its loaded
     /// contacts; `dt = min_b 1.41044 · safety · sqrt(min(m / max_a K_a, min_a I / R_a))`, and the
     /// step may grow by at most 5 % per update.
+    #[inline(never)]
     fn update_timestep(&mut self) {
         let n = self.len();
         let mut k_t = vec![V3::zeros(); n];
         let mut k_r = vec![V3::zeros(); n];
-        let mut add = |b: usize, c: &ContactState, r: f64| {
-            let nn = c.normal.component_mul(&c.normal);
-            let diag = nn * (c.phys.kn - c.phys.ks) + V3::repeat(c.phys.ks);
-            let rdiag = V3::new(nn.y + nn.z, nn.x + nn.z, nn.x + nn.y) * c.phys.ks;
+        let mut add = |b: usize, normal: &V3, phys: &ContactPhysics, r: f64| {
+            let nn = normal.component_mul(normal);
+            let diag = nn * (phys.kn - phys.ks) + V3::repeat(phys.ks);
+            let rdiag = V3::new(nn.y + nn.z, nn.x + nn.z, nn.x + nn.y) * phys.ks;
             k_t[b] += diag;
             k_r[b] += rdiag * (r * r);
         };
-        for (&(i, j), c) in self.pair_keys.iter().zip(&self.pair_state) {
-            if c.active && c.penetration > 0.0 {
-                add(i as usize, c, self.radius[i as usize]);
-                add(j as usize, c, self.radius[j as usize]);
-            }
+        for (i, j, c) in self.pairs.loaded() {
+            let normal = V3::from(c.normal);
+            add(i, &normal, &c.phys, self.radius[i]);
+            add(j, &normal, &c.phys, self.radius[j]);
         }
         for (&(i, _), c) in self.wall_keys.iter().zip(&self.wall_state) {
             if c.active && c.penetration > 0.0 {
-                add(i as usize, c, self.radius[i as usize]);
+                add(i as usize, &c.normal, &c.phys, self.radius[i as usize]);
             }
         }
         let mut new_dt = f64::MAX;
@@ -936,6 +845,7 @@ impl Dem {
 
     // ---------------------------------------------------------------- 4. control
 
+    #[inline(never)]
     fn apply_control(&mut self) {
         let size = self.box_size();
         if self.iter.is_multiple_of(self.control.stiffness_interval) || self.iter < 100 {
@@ -1010,62 +920,49 @@ impl Dem {
     /// `a_k ← a_k (1 − d·sign(a_k (v_k + ½ dt a_k)))` (v is the half-step velocity, so
     /// `v + ½ dt a` estimates the on-step velocity); `v += dt a`, `x += dt v`; the same for
     /// rotations with the angular velocity. Walls move with their velocity.
+    #[inline(never)]
     fn integrate(&mut self) {
         let dt = self.dt;
-        let damping = self.params.damping;
-        let gravity = V3::from(self.params.gravity);
-        // slices of one length, so the compiler drops the bounds checks
-        let n = self.pos.len();
-        let (force, torque) = (&self.force[..n], &self.torque[..n]);
-        let (mass, inertia) = (&self.mass[..n], &self.inertia[..n]);
-        let (ref_pos, ref_radius) = (&self.ref_pos[..n], &self.ref_radius[..n]);
-        let (radius, fixed) = (&self.radius[..n], &self.fixed[..n]);
-        let damp = |a: &mut V3, v: &V3| {
-            for k in 0..3 {
-                let s = a[k] * (v[k] + 0.5 * dt * a[k]);
-                a[k] *= 1.0 - damping * sign(s);
-            }
+        let constants = Leapfrog {
+            dt,
+            damping: self.params.damping,
+            gravity: self.params.gravity,
         };
-        // returns (|x − x_ref|², r − r_ref) for the Verlet check
-        let body = |b: usize, x: &mut V3, v: &mut V3, w: &mut V3| -> (f64, f64) {
-            if fixed[b] {
-                *x += *v * dt;
-                return ((*x - ref_pos[b]).norm_squared(), radius[b] - ref_radius[b]);
-            }
-            let mut a = force[b] / mass[b] + gravity;
-            damp(&mut a, v);
-            *v += a * dt;
-            let mut alpha = torque[b] / inertia[b];
-            damp(&mut alpha, w);
-            *w += alpha * dt;
-            *x += *v * dt;
-            ((*x - ref_pos[b]).norm_squared(), radius[b] - ref_radius[b])
+        let loads = Loads {
+            force: &self.force,
+            torque: &self.torque,
+            mass: &self.mass,
+            inertia: &self.inertia,
+            radius: &self.radius,
+            ref_pos: &self.ref_pos,
+            ref_radius: &self.ref_radius,
+            fixed: &self.fixed,
         };
-        let max2 = |p: (f64, f64), q: (f64, f64)| (p.0.max(q.0), p.1.max(q.1));
-        let (dx2, dr) = if self.parallel() {
+        let maxima = if self.parallel() {
+            const RUN: usize = 1024;
             self.pos
-                .par_iter_mut()
-                .zip(self.vel.par_iter_mut())
-                .zip(self.ang_vel.par_iter_mut())
+                .par_chunks_mut(RUN)
+                .zip(self.vel.par_chunks_mut(RUN))
+                .zip(self.ang_vel.par_chunks_mut(RUN))
                 .enumerate()
-                .with_min_len(512)
-                .map(|(b, ((x, v), w))| body(b, x, v, w))
-                .reduce(|| (0.0, 0.0), max2)
+                .map(|(k, ((x, v), w))| {
+                    let run = loads.slice(k * RUN..k * RUN + x.len());
+                    integrate_run(&constants, &run, x, v, w)
+                })
+                .reduce(RunMaxima::default, RunMaxima::max)
         } else {
-            let mut m = (0.0, 0.0);
-            for (b, ((x, v), w)) in self
-                .pos
-                .iter_mut()
-                .zip(self.vel.iter_mut())
-                .zip(self.ang_vel.iter_mut())
-                .enumerate()
-            {
-                m = max2(m, body(b, x, v, w));
-            }
-            m
+            integrate_run(
+                &constants,
+                &loads,
+                &mut self.pos,
+                &mut self.vel,
+                &mut self.ang_vel,
+            )
         };
         // an upper bound of max_b (|Δx_b| + Δr_b)
-        let max_move = dx2.sqrt() + dr.max(0.0);
+        let max_move = maxima.dx2.sqrt() + maxima.dr.max(0.0);
+        // |Δx| ≤ |v| dt (1 + 2u) + √3 u |x| per sphere and step (u = 2⁻⁵³)
+        self.motion += maxima.v2.sqrt() * dt * (1.0 + 1e-12) + 1e-15 * self.coord_scale;
         let mut wall_move: f64 = 0.0;
         for (k, w) in self.walls.iter_mut().enumerate() {
             w.plane.position += w.plane.velocity * dt;
@@ -1120,11 +1017,4 @@ fn morton_order(centers: &[V3]) -> Vec<u32> {
 /// `x > 0` (false for NaN).
 fn is_positive(x: f64) -> bool {
     x > 0.0
-}
-
-/// Yade's `Mathr::Sign`: −1, 0 or 1 (branch-free: the sign of the damping term is random from
-/// body to body, so a branch would be mispredicted half the time).
-#[inline]
-fn sign(x: f64) -> f64 {
-    ((x > 0.0) as i64 - (x < 0.0) as i64) as f64
 }

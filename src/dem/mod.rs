@@ -21,9 +21,9 @@
 //!
 //! Differences, each deliberate: walls are half-spaces (Yade's boxes are finite, 1.5× the
 //! sample, which is the same while every sphere centre projects onto the face); sphere
-//! orientations are not integrated (nothing in this contact law reads them); force sums run in
-//! a fixed order (serial: pair order; parallel: fixed chunks of pairs summed in chunk order),
-//! so results are bit-identical on any number of threads; spheres are stored in Morton order
+//! orientations are not integrated (nothing in this contact law reads them); every body's force
+//! sum runs in pair order, on the serial and the parallel path alike, so results are
+//! bit-identical on either path and any number of threads; spheres are stored in Morton order
 //! internally (ids in the API are always packing-file order).
 //!
 //! For the coupled drainage: [`Dem::set_permanent_force`] (spheres `0..N`, walls `N..N+6`),
@@ -33,8 +33,11 @@
 
 pub mod contact;
 mod engine;
+mod integrate;
+mod lanes;
 pub mod material;
 mod neighbors;
+mod pairs;
 pub mod params;
 
 pub use contact::{ContactForce, ContactState, Kinematics, ScGeom, WallPlane};

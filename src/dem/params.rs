@@ -22,12 +22,11 @@ pub struct DemParams {
     /// Verlet skin as a fraction of the smallest radius (Yade's `verletDist = −0.5` is the same
     /// default). Only speed depends on it, never the result.
     pub skin_factor: f64,
-    /// Use rayon for forces and integration from this many spheres up. The parallel path's
-    /// results do not depend on the thread count, but it sums forces in another order than the
-    /// serial path, so the threshold is part of a run's definition. On the 2-core machines of
-    /// this project the parallel path pays off only well above 5000 spheres (thread wake-ups
-    /// cost more than they save on a sub-millisecond step): 5k serial 0.59 ms, parallel 0.68 ms;
-    /// the 40k packing 33 s with it.
+    /// Use rayon for forces and integration from this many spheres up. The parallel path
+    /// adds every body's contact forces in the same order as the serial path, so both give
+    /// the same bits on any number of threads and the threshold only changes the speed. On
+    /// the 2-core machines of this project thread wake-ups cost more than they save on a
+    /// sub-millisecond step (5k spheres).
     pub parallel_min_spheres: usize,
 }
 
