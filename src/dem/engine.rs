@@ -131,6 +131,8 @@ pub struct Dem {
     skin: f64,
     ref_pos: Vec<V3>,
     ref_radius: Vec<f64>,
+    /// max_b (r_b − r_ref_b), at least 0 (radii change only in `grow_particles`).
+    growth_since_rebuild: f64,
     ref_wall: [f64; 6],
     /// Upper bound of max_b (|x_b − x_ref| + r_b − r_ref).
     max_move: f64,
@@ -261,6 +263,7 @@ impl Dem {
             skin: 0.0,
             ref_pos: Vec::new(),
             ref_radius: Vec::new(),
+            growth_since_rebuild: 0.0,
             ref_wall: [0.0; 6],
             max_move: 0.0,
             motion: 0.0,
@@ -555,15 +558,21 @@ impl Dem {
         let m3 = m * m * m;
         let m5 = m3 * m * m;
         let mut growth: f64 = 0.0;
+        let mut since_rebuild: f64 = 0.0;
+        let has_ref = self.ref_radius.len() == self.len();
         for i in 0..self.len() {
             let r = self.radius[i];
             self.radius[i] *= m;
             growth = growth.max(self.radius[i] - r);
+            if has_ref {
+                since_rebuild = since_rebuild.max(self.radius[i] - self.ref_radius[i]);
+            }
             self.mass[i] *= m3;
             self.inertia[i] *= m5;
         }
         // a pair's gap closes by at most twice the largest growth (with margin for round-off)
         self.motion += growth * (1.0 + 1e-12);
+        self.growth_since_rebuild = since_rebuild;
         self.pairs.scale_stiffness(m);
         for c in self.wall_state.iter_mut() {
             if c.active {
@@ -701,6 +710,7 @@ impl Dem {
         self.wall_state = wstate;
         self.ref_pos = self.pos.clone();
         self.ref_radius = self.radius.clone();
+        self.growth_since_rebuild = 0.0;
         self.ref_wall = self.wall_positions();
         self.max_move = 0.0;
         self.needs_rebuild = false;
@@ -933,9 +943,7 @@ impl Dem {
             torque: &self.torque,
             mass: &self.mass,
             inertia: &self.inertia,
-            radius: &self.radius,
             ref_pos: &self.ref_pos,
-            ref_radius: &self.ref_radius,
             fixed: &self.fixed,
         };
         let maxima = if self.parallel() {
@@ -960,7 +968,7 @@ impl Dem {
             )
         };
         // an upper bound of max_b (|Δx_b| + Δr_b)
-        let max_move = maxima.dx2.sqrt() + maxima.dr.max(0.0);
+        let max_move = maxima.dx2.sqrt() + self.growth_since_rebuild;
         // |Δx| ≤ |v| dt (1 + 2u) + √3 u |x| per sphere and step (u = 2⁻⁵³)
         self.motion += maxima.v2.sqrt() * dt * (1.0 + 1e-12) + 1e-15 * self.coord_scale;
         let mut wall_move: f64 = 0.0;

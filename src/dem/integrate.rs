@@ -2,9 +2,9 @@
 //! spheres at a time ([`F2`] lanes) with the arithmetic of the one-sphere reference
 //! ([`sphere_scalar`]), so both give the same bits.
 //!
-//! It owns the update of positions and velocities of one run of spheres, and the Verlet
-//! bookkeeping that comes with it (the largest displacement and radius change since the last
-//! list rebuild); the walls, the time step and the neighbour lists are the engine's.
+//! It owns the update of positions and velocities of one run of spheres, and the maxima the
+//! neighbour lists need (displacement since the last rebuild, speed); the walls, the time step
+//! and the neighbour lists are the engine's.
 
 use super::lanes::{F2, V2};
 use nalgebra::Vector3;
@@ -18,9 +18,7 @@ pub(crate) struct Loads<'a> {
     pub torque: &'a [V3],
     pub mass: &'a [f64],
     pub inertia: &'a [f64],
-    pub radius: &'a [f64],
     pub ref_pos: &'a [V3],
-    pub ref_radius: &'a [f64],
     /// Kinematic spheres: they move with their velocity only.
     pub fixed: &'a [bool],
 }
@@ -33,9 +31,7 @@ impl Loads<'_> {
             torque: &self.torque[r.clone()],
             mass: &self.mass[r.clone()],
             inertia: &self.inertia[r.clone()],
-            radius: &self.radius[r.clone()],
             ref_pos: &self.ref_pos[r.clone()],
-            ref_radius: &self.ref_radius[r.clone()],
             fixed: &self.fixed[r],
         }
     }
@@ -85,16 +81,14 @@ fn sphere_scalar(c: &Leapfrog, l: &Loads, b: usize, x: &mut V3, v: &mut V3, w: &
     (*x - l.ref_pos[b]).norm_squared()
 }
 
-/// Cundall's damping on two lanes: the factor `1 − d·sign(s)` is `1 − d`, `1 + d` or 1, as
-/// the scalar expression evaluates it.
+/// Cundall's damping on two lanes: the factor `1 − d·sign(s)` is `1 + (−d)`, `1 + d` or
+/// `1 + 0`, the same roundings as the scalar expression's.
 #[inline(always)]
-fn damp_lanes(a: F2, v: F2, half_dt: F2, minus: F2, plus: F2) -> F2 {
+fn damp_lanes(a: F2, v: F2, half_dt: F2, damping: F2) -> F2 {
     let s = a * (v + half_dt * a);
     let zero = F2::splat(0.0);
-    let factor = s
-        .gt(zero)
-        .select(minus, s.lt(zero).select(plus, F2::splat(1.0)));
-    a * factor
+    let term = s.gt(zero).and(-damping) | s.lt(zero).and(damping);
+    a * (F2::splat(1.0) + term)
 }
 
 #[inline(always)]
@@ -113,8 +107,6 @@ fn scatter(v: &V2, a: &mut [V3], b: usize) {
 pub(crate) struct RunMaxima {
     /// `|x − x_ref|²`.
     pub dx2: f64,
-    /// `r − r_ref`.
-    pub dr: f64,
     /// `|v|²` (the velocity the spheres have just moved with).
     pub v2: f64,
 }
@@ -123,7 +115,6 @@ impl RunMaxima {
     pub fn max(self, o: RunMaxima) -> RunMaxima {
         RunMaxima {
             dx2: self.dx2.max(o.dx2),
-            dr: self.dr.max(o.dr),
             v2: self.v2.max(o.v2),
         }
     }
@@ -140,15 +131,13 @@ pub(crate) fn integrate_run(
     let n = pos.len();
     assert!(vel.len() == n && ang_vel.len() == n);
     assert!(l.force.len() == n && l.torque.len() == n && l.mass.len() == n);
-    assert!(l.inertia.len() == n && l.radius.len() == n && l.ref_pos.len() == n);
-    assert!(l.ref_radius.len() == n && l.fixed.len() == n);
+    assert!(l.inertia.len() == n && l.ref_pos.len() == n && l.fixed.len() == n);
     let dt = F2::splat(c.dt);
     let half_dt = F2::splat(0.5 * c.dt);
-    let (minus, plus) = (F2::splat(1.0 - c.damping), F2::splat(1.0 + c.damping));
+    let damping = F2::splat(c.damping);
     let g = V2::new(&c.gravity, &c.gravity);
     let mut max_dx2 = F2::splat(0.0);
     let mut max_v2 = F2::splat(0.0);
-    let mut max_dr: f64 = 0.0;
     let mut b = 0;
     while b + 1 < n {
         if l.fixed[b] | l.fixed[b + 1] {
@@ -162,9 +151,9 @@ pub(crate) fn integrate_run(
             let f = gather(l.force, b);
             let mut v = gather(vel, b);
             let a = V2 {
-                x: damp_lanes(f.x / m + g.x, v.x, half_dt, minus, plus),
-                y: damp_lanes(f.y / m + g.y, v.y, half_dt, minus, plus),
-                z: damp_lanes(f.z / m + g.z, v.z, half_dt, minus, plus),
+                x: damp_lanes(f.x / m + g.x, v.x, half_dt, damping),
+                y: damp_lanes(f.y / m + g.y, v.y, half_dt, damping),
+                z: damp_lanes(f.z / m + g.z, v.z, half_dt, damping),
             };
             v = v + a.scale(dt);
             scatter(&v, vel, b);
@@ -173,9 +162,9 @@ pub(crate) fn integrate_run(
             let t = gather(l.torque, b);
             let mut w = gather(ang_vel, b);
             let alpha = V2 {
-                x: damp_lanes(t.x / inertia, w.x, half_dt, minus, plus),
-                y: damp_lanes(t.y / inertia, w.y, half_dt, minus, plus),
-                z: damp_lanes(t.z / inertia, w.z, half_dt, minus, plus),
+                x: damp_lanes(t.x / inertia, w.x, half_dt, damping),
+                y: damp_lanes(t.y / inertia, w.y, half_dt, damping),
+                z: damp_lanes(t.z / inertia, w.z, half_dt, damping),
             };
             w = w + alpha.scale(dt);
             scatter(&w, ang_vel, b);
@@ -191,12 +180,8 @@ pub(crate) fn integrate_run(
         max_dx2 = F2::splat(dx2).max_of_non_nan(max_dx2);
         max_v2 = F2::splat(vel[b].norm_squared()).max_of_non_nan(max_v2);
     }
-    for (r, r0) in l.radius.iter().zip(l.ref_radius) {
-        max_dr = max_dr.max(r - r0);
-    }
     RunMaxima {
         dx2: max_dx2.lane0().max(max_dx2.lane1()),
-        dr: max_dr,
         v2: max_v2.lane0().max(max_v2.lane1()),
     }
 }
@@ -228,17 +213,13 @@ mod tests {
         force[3] = V3::new(0.0, -0.0, 1.0);
         let mass: Vec<f64> = (0..n).map(|k| 1.0 + k as f64 * 0.01).collect();
         let inertia: Vec<f64> = mass.iter().map(|m| 0.3 * m).collect();
-        let radius: Vec<f64> = (0..n).map(|k| 0.5 + k as f64 * 1e-3).collect();
-        let ref_radius: Vec<f64> = radius.iter().map(|r| r * 0.999).collect();
         let fixed: Vec<bool> = (0..n).map(|k| k % 17 == 5).collect();
         let l = Loads {
             force: &force,
             torque: &torque,
             mass: &mass,
             inertia: &inertia,
-            radius: &radius,
             ref_pos: &ref_pos,
-            ref_radius: &ref_radius,
             fixed: &fixed,
         };
         let c = Leapfrog {
@@ -264,6 +245,5 @@ mod tests {
         assert_eq!(bits(&ang), bits(&rw));
         assert_eq!(m.dx2, rdx2);
         assert_eq!(m.v2, rv2);
-        assert_eq!(m.dr, 0.5 + 100.0 * 1e-3 - (0.5 + 100.0 * 1e-3) * 0.999);
     }
 }

@@ -91,6 +91,11 @@ mod imp {
         pub fn zero_or(self, a: F2) -> F2 {
             F2(unsafe { _mm_andnot_pd(self.0, a.0) })
         }
+        /// `if self { a } else { +0.0 }` per lane.
+        #[inline(always)]
+        pub fn and(self, a: F2) -> F2 {
+            F2(unsafe { _mm_and_pd(self.0, a.0) })
+        }
     }
 
     macro_rules! binop {
@@ -114,6 +119,15 @@ mod imp {
         #[inline(always)]
         fn neg(self) -> F2 {
             F2(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
+        }
+    }
+
+    /// Bitwise or of the lanes (of values where at most one is not +0.0, their value).
+    impl std::ops::BitOr for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn bitor(self, o: F2) -> F2 {
+            F2(unsafe { _mm_or_pd(self.0, o.0) })
         }
     }
 }
@@ -183,6 +197,10 @@ mod imp {
         pub fn zero_or(self, a: F2) -> F2 {
             self.select(F2::splat(0.0), a)
         }
+        #[inline(always)]
+        pub fn and(self, a: F2) -> F2 {
+            self.select(a, F2::splat(0.0))
+        }
     }
 
     macro_rules! binop {
@@ -206,6 +224,15 @@ mod imp {
         #[inline(always)]
         fn neg(self) -> F2 {
             F2([-self.0[0], -self.0[1]])
+        }
+    }
+
+    impl std::ops::BitOr for F2 {
+        type Output = F2;
+        #[inline(always)]
+        fn bitor(self, o: F2) -> F2 {
+            let or = |a: f64, b: f64| f64::from_bits(a.to_bits() | b.to_bits());
+            F2([or(self.0[0], o.0[0]), or(self.0[1], o.0[1])])
         }
     }
 }
@@ -322,6 +349,8 @@ mod tests {
         assert_eq!(a.lt(b).bits(), 0b10);
         let s = a.gt(b).select(F2::splat(7.0), F2::splat(9.0));
         assert_eq!((s.lane0(), s.lane1()), (7.0, 9.0));
+        let o = a.gt(b).and(F2::splat(3.0)) | a.lt(b).and(F2::splat(4.0));
+        assert_eq!((o.lane0(), o.lane1()), (3.0, 4.0));
         let z = a.gt(b).zero_or(F2::new(-1.0, -2.0));
         assert_eq!((z.lane0().to_bits(), z.lane1()), (0.0f64.to_bits(), -2.0));
         assert_eq!(a.eq(F2::new(1.5, 0.0)).bits(), 0b01);
