@@ -310,8 +310,11 @@ pub fn cundall_strack(
 }
 
 /// One step of a sphere–sphere contact, fused: [`sphere_sphere_geometry`] then
-/// [`cundall_strack`], written out in scalars for the inner loop of the DEM (the split functions
-/// stay as the readable reference, and a test holds the two to the same numbers).
+/// [`cundall_strack`], written out in scalars (the split functions stay as the readable
+/// reference, and a test holds the two to round-off). Two rearrangements save operations and
+/// change only the round-off: the rotational relative velocity as `n × (r1 ω1 + r2 ω2)`, and
+/// the Coulomb limit from `(kn un)²` instead of `|Fn|²`. The DEM's two-lane kernel
+/// (`pairs.rs`) performs exactly these operations, and a test holds it to the same bits.
 ///
 /// `new_phys` gives the physics of a contact created at this step.
 #[allow(clippy::too_many_arguments)]
@@ -377,24 +380,27 @@ pub fn sphere_sphere_step(
             sy = fy - cy;
             sz = fz - cz;
         }
-        // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n)
+        // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n), as
+        // α (v2 − v1) + n × (r1 ω1 + r2 ω2)
         let alpha = (r1 + r2) * inv;
-        let (ax, ay, az) = (-r2 * nx, -r2 * ny, -r2 * nz);
-        let (bx, by, bz) = (r1 * nx, r1 * ny, r1 * nz);
-        let mut rx =
-            (k2.vel.x - k1.vel.x) * alpha + (w2.y * az - w2.z * ay) - (w1.y * bz - w1.z * by);
-        let mut ry =
-            (k2.vel.y - k1.vel.y) * alpha + (w2.z * ax - w2.x * az) - (w1.z * bx - w1.x * bz);
-        let mut rz =
-            (k2.vel.z - k1.vel.z) * alpha + (w2.x * ay - w2.y * ax) - (w1.x * by - w1.y * bx);
+        let (qx, qy, qz) = (
+            r1 * w1.x + r2 * w2.x,
+            r1 * w1.y + r2 * w2.y,
+            r1 * w1.z + r2 * w2.z,
+        );
+        let mut rx = (k2.vel.x - k1.vel.x) * alpha + (ny * qz - nz * qy);
+        let mut ry = (k2.vel.y - k1.vel.y) * alpha + (nz * qx - nx * qz);
+        let mut rz = (k2.vel.z - k1.vel.z) * alpha + (nx * qy - ny * qx);
         let dn = nx * rx + ny * ry + nz * rz;
         rx -= nx * dn;
         ry -= ny * dn;
         rz -= nz * dn;
-        sx -= rx * dt * phys.ks;
-        sy -= ry * dt * phys.ks;
-        sz -= rz * dt * phys.ks;
-        let max_fs = (fnx * fnx + fny * fny + fnz * fnz) * (phys.tan_phi * phys.tan_phi);
+        let dt_ks = dt * phys.ks;
+        sx -= rx * dt_ks;
+        sy -= ry * dt_ks;
+        sz -= rz * dt_ks;
+        // |Fn|² = (kn un)², n being a unit vector
+        let max_fs = (fn_mag * fn_mag) * (phys.tan_phi * phys.tan_phi);
         let fs2 = sx * sx + sy * sy + sz * sz;
         if fs2 > max_fs {
             let k = (max_fs / fs2).sqrt();

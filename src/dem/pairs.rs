@@ -145,7 +145,7 @@ impl LaneForces {
 /// contact's state is left for the caller to reset) and returns their forces.
 ///
 /// Per lane this is [`sphere_sphere_step`](super::contact::sphere_sphere_step) operation for
-/// operation: the ratcheting-free relative velocity, the shear force rotated with the contact
+/// operation (so the same bits): the ratcheting-free relative velocity, the shear force rotated with the contact
 /// (orthonormal axis `n_old × n`, twist `½ dt n_old·(ω_i + ω_j)`), `Fs −= ks Δus`, the Coulomb
 /// cap `|Fs| ≤ |Fn| tan φ`, and the torques `(r − un/2) n × F`.
 ///
@@ -182,7 +182,8 @@ unsafe fn contact_lanes(
     let inv = F2::splat(1.0) / dist;
     let n = branch.scale(inv);
     let pen = r1 + r2 - dist;
-    let normal_force = n.scale(kn * pen);
+    let fn_mag = kn * pen;
+    let normal_force = n.scale(fn_mag);
     // the stored shear force, rotated with the contact plane: Fs −= Fs × (o × n), then
     // Fs −= Fs × (½ dt (o·(ω1 + ω2)) o), o the normal of the last step
     let w1 = gather(b.ang_vel, i0, i1);
@@ -192,15 +193,17 @@ unsafe fn contact_lanes(
     let twist = o.scale(angle);
     shear = shear - shear.cross(&orthonormal);
     shear = shear - shear.cross(&twist);
-    // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n), tangential
+    // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n), written
+    // α (v2 − v1) + n × (r1 ω1 + r2 ω2), tangential
     let alpha = (r1 + r2) * inv;
     let v1 = gather(b.vel, i0, i1);
     let v2 = gather(b.vel, j0, j1);
-    let mut rel = ((v2 - v1).scale(alpha) + w2.cross(&n.scale(-r2))) - w1.cross(&n.scale(r1));
+    let mut rel = (v2 - v1).scale(alpha) + n.cross(&(w1.scale(r1) + w2.scale(r2)));
     rel = rel - n.scale(n.dot(&rel));
-    shear = shear - rel.scale(F2::splat(dt)).scale(ks);
-    // Coulomb: |Fs| ≤ |Fn| tan φ (a zero friction angle zeroes the shear force outright)
-    let max_fs = normal_force.dot(&normal_force) * (tan_phi * tan_phi);
+    shear = shear - rel.scale(F2::splat(dt) * ks);
+    // Coulomb: |Fs| ≤ |Fn| tan φ, |Fn| = kn un (a zero friction angle zeroes the shear force
+    // outright)
+    let max_fs = (fn_mag * fn_mag) * (tan_phi * tan_phi);
     let fs2 = shear.dot(&shear);
     let slip = fs2.gt(max_fs);
     if slip.bits() != 0 {
