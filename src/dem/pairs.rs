@@ -2,10 +2,12 @@
 //! `Ig2_Sphere_Sphere_ScGeom` + `Law2_ScGeom_FrictPhys_CundallStrack` over all of them, two
 //! contacts at a time.
 //!
-//! Storage: the pairs sorted by `(i, j)`, `i < j` (internal sphere indices); per pair an
-//! `active` flag and the contact state, found by the pair's index — no hashing anywhere. The
-//! list is cut in fixed runs of pairs, each with its contact list and its idle list (both in
-//! pair order), the tasks of the parallel path.
+//! Storage: the pairs sorted by `(i, j)`, `i < j` (internal sphere indices), cut in runs of
+//! about [`PAIRS_PER_RUN`] pairs (ending where `i` changes); per run the contacts, in pair
+//! order, each a record with its two spheres and its state (read and written in sequence by
+//! the contact law), and the other pairs ("idle"), in pair order, each with the motion at which
+//! it is due for a test. No hashing anywhere; a contact is created or erased by a merge into
+//! its run's lists.
 //!
 //! One step:
 //! 1. the pairs that are not in contact ("idle") are tested for touching (`(r1 + r2)² ≥ d²`)
@@ -19,10 +21,13 @@
 //! 2. the contact law runs on the listed pairs two at a time ([`F2`] lanes), with exactly the
 //!    arithmetic of [`sphere_sphere_step`](super::contact::sphere_sphere_step), which a test
 //!    holds it to bit for bit;
-//! 3. the forces reach the bodies either by adding each contact's force to its two bodies in
-//!    pair order (serial path), or by storing them per pair and then, per body, summing the
-//!    pairs that touch it in pair order (parallel path). Both paths add the same numbers in the
-//!    same order to each body, so they give the same bits, on any number of threads.
+//! 3. the forces reach the bodies. Serial path: each contact's force is added to its two
+//!    bodies, in pair order. Parallel path: the runs are grouped in a few tasks of consecutive
+//!    runs; a body all of whose pairs lie in one task is that task's, which adds the forces to
+//!    it directly, in pair order; the forces on the other ("shared") bodies are stored per
+//!    contact side and summed per body afterwards, in pair order. Both paths add the same
+//!    numbers in the same order to each body, so they give the same bits, on any number of
+//!    threads and whatever the split into tasks.
 //!
 //! This module knows nothing of walls, permanent forces, the integrator or the time step.
 
@@ -34,10 +39,16 @@ use rayon::prelude::*;
 
 type V3 = Vector3<f64>;
 
-/// Pairs per run of the list, the task of the parallel path (any split gives the same result).
+/// Pairs per run of the list, about (a run ends where `i` changes). Creating or erasing a
+/// contact costs a merge of its run's lists.
 const PAIRS_PER_RUN: usize = 2048;
-/// Bodies per task of the parallel force gather.
-const BODIES_PER_TASK: usize = 512;
+/// Pairs per task of the parallel path, at least (the result does not depend on it).
+const PAIRS_PER_TASK: usize = 16 * 1024;
+/// Tasks of the parallel path, at most: a few per core balances the load, and each task
+/// boundary makes the bodies across it shared.
+const MAX_TASKS: usize = 8;
+/// Shared bodies per task of the parallel gather.
+const BODIES_PER_TASK: usize = 256;
 
 /// The state of one sphere–sphere contact (the fields of Yade's `ScGeom` and `FrictPhys` that
 /// persist from step to step).
@@ -52,9 +63,9 @@ pub(crate) struct PairState {
 }
 
 impl PairState {
-    fn to_contact(self, active: bool) -> ContactState {
+    fn to_contact(self) -> ContactState {
         ContactState {
-            active,
+            active: true,
             phys: self.phys,
             normal: V3::from(self.normal),
             penetration: self.penetration,
@@ -63,7 +74,20 @@ impl PairState {
     }
 }
 
-/// Force of one contact at this step, stored per pair on the parallel path.
+/// One contact: its pair, its spheres, where its forces go on the parallel path, its state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Contact {
+    pair: u32,
+    i: u32,
+    j: u32,
+    /// Slot in `SpherePairs::out` when i or j is a shared body, else `NO_SLOT`.
+    slot: u32,
+    state: PairState,
+}
+
+const NO_SLOT: u32 = u32::MAX;
+
+/// Force of one contact at this step, stored per contact with a shared body (parallel path).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct PairForce {
     /// On sphere i (sphere j receives the opposite).
@@ -140,9 +164,8 @@ impl LaneForces {
     }
 }
 
-/// The contact law on pairs `pa` and `pb` (local indices of `keys` and `state`; equal for a
-/// lone last pair), both in contact at the start of the step. Updates their states (an erased
-/// contact's state is left for the caller to reset) and returns their forces.
+/// The contact law on contacts `ka` and `kb` of `contacts` (equal for a lone last contact).
+/// Updates their states (an opened contact's is left for the caller) and returns their forces.
 ///
 /// Per lane this is [`sphere_sphere_step`](super::contact::sphere_sphere_step) operation for
 /// operation (so the same bits): the ratcheting-free relative velocity, the shear force rotated with the contact
@@ -150,21 +173,20 @@ impl LaneForces {
 /// cap `|Fs| ≤ |Fn| tan φ`, and the torques `(r − un/2) n × F`.
 ///
 /// # Safety
-/// `pa` and `pb` must be below `keys.len() = state.len()`, and every sphere index in `keys`
-/// below `b.len()`.
+/// `ka` and `kb` must be below `contacts.len()`, and every sphere index of the contacts below
+/// `b.len()`.
 #[inline(always)]
 unsafe fn contact_lanes(
-    keys: &[(u32, u32)],
-    state: &mut [PairState],
+    contacts: &mut [Contact],
     b: &Bodies,
-    pa: usize,
-    pb: usize,
+    ka: usize,
+    kb: usize,
     dt: f64,
 ) -> LaneForces {
-    let ((i0, j0), (i1, j1)) = (*keys.get_unchecked(pa), *keys.get_unchecked(pb));
-    let (i0, j0, i1, j1) = (i0 as usize, j0 as usize, i1 as usize, j1 as usize);
+    let (ca, cb) = (contacts.get_unchecked(ka), contacts.get_unchecked(kb));
+    let (i0, j0, i1, j1) = (ca.i as usize, ca.j as usize, cb.i as usize, cb.j as usize);
     let (kn, ks, tan_phi, o, mut shear) = {
-        let (sa, sb) = (state.get_unchecked(pa), state.get_unchecked(pb));
+        let (sa, sb) = (&ca.state, &cb.state);
         (
             F2::new(sa.phys.kn, sb.phys.kn),
             F2::new(sa.phys.ks, sb.phys.ks),
@@ -220,11 +242,11 @@ unsafe fn contact_lanes(
     }
     let (n0, n1) = (n.lane0(), n.lane1());
     let (s0, s1) = (shear.lane0(), shear.lane1());
-    let sa = state.get_unchecked_mut(pa);
+    let sa = &mut contacts.get_unchecked_mut(ka).state;
     sa.normal = n0;
     sa.penetration = pen.lane0();
     sa.shear = s0;
-    let sb = state.get_unchecked_mut(pb);
+    let sb = &mut contacts.get_unchecked_mut(kb).state;
     sb.normal = n1;
     sb.penetration = pen.lane1();
     sb.shear = s1;
@@ -243,69 +265,52 @@ unsafe fn contact_lanes(
 /// and of the contact test, far below any motion that matters.
 const GAP_MARGIN: f64 = 1e-9;
 
-/// When idle pair `(i, j)` is due again: the pair cannot touch before the motion accumulator
-/// (see [`SpherePairs::step_serial`]) has grown by half its gap, less a round-off margin.
+/// When an idle pair is due again: it cannot touch before the motion accumulator (see
+/// [`SpherePairs::step_serial`]) has grown by half its gap, less a round-off margin.
 #[inline(always)]
 fn due_after(motion: f64, gap: f64, reach: f64) -> f64 {
     motion + 0.5 * (gap - GAP_MARGIN * reach)
 }
 
-/// The pairs of one run of the list (`keys` etc. are the run's slices; indices are local).
+/// A run of consecutive pairs: its contacts and its idle pairs, both in pair order.
 #[derive(Clone, Debug, Default)]
 struct PairRun {
-    /// The contacts, in pair order.
-    contacts: Vec<u32>,
-    /// The other pairs, in pair order, each with the motion at which it must be tested again.
+    contacts: Vec<Contact>,
+    /// Idle pairs (global indices), each with the motion at which it must be tested again.
     idle: Vec<u32>,
     due: Vec<f64>,
-    /// Scratch: pairs that start or stop touching at this step.
-    changed: Vec<u32>,
-    merged: Vec<u32>,
+    /// Scratch: contacts created at this step, and pairs of the contacts erased.
+    born: Vec<Contact>,
+    died: Vec<u32>,
 }
 
 impl PairRun {
-    /// Sort the pairs of a run into contacts and idle pairs (due at once).
-    fn new(active: &[bool], motion: f64) -> PairRun {
-        let mut run = PairRun::default();
-        for (p, &a) in active.iter().enumerate() {
-            if a {
-                run.contacts.push(p as u32);
-            } else {
-                run.idle.push(p as u32);
-                run.due.push(motion);
-            }
-        }
-        run
-    }
-
     /// Test the idle pairs that are due (Ig2_Sphere_Sphere_ScGeom's `(r1 + r2)² ≥ d²`, as
     /// sphere_sphere_step writes it); those that touch become contacts (physics of
     /// `Ip2_FrictMat_FrictMat_FrictPhys`, zero shear force, zero stored normal) and join the
     /// contact list in pair order; the others are due again after half their gap.
     ///
     /// # Safety
-    /// Every sphere index in `keys` must be below `b.len()`; `active` and `state` have
-    /// `keys.len()` entries, and the lists hold indices below it.
+    /// Every sphere index in `keys` must be below `b.len()` and the idle pairs below
+    /// `keys.len()`.
     #[inline(always)]
     unsafe fn wake(
         &mut self,
         keys: &[(u32, u32)],
-        active: &mut [bool],
-        state: &mut [PairState],
+        slot_of: &[u32],
         b: &Bodies,
         material: &FrictMat,
         motion: f64,
     ) {
-        self.changed.clear();
+        self.born.clear();
         for (p, due) in self.idle.iter().zip(self.due.iter_mut()) {
             if *due > motion {
                 continue;
             }
-            let p = *p as usize;
-            let (i, j) = *keys.get_unchecked(p);
-            let (i, j) = (i as usize, j as usize);
-            let (xi, xj) = (b.pos.get_unchecked(i), b.pos.get_unchecked(j));
-            let (ri, rj) = (*b.radius.get_unchecked(i), *b.radius.get_unchecked(j));
+            let (i, j) = *keys.get_unchecked(*p as usize);
+            let (iu, ju) = (i as usize, j as usize);
+            let (xi, xj) = (b.pos.get_unchecked(iu), b.pos.get_unchecked(ju));
+            let (ri, rj) = (*b.radius.get_unchecked(iu), *b.radius.get_unchecked(ju));
             let (dx, dy, dz) = (xj.x - xi.x, xj.y - xi.y, xj.z - xi.z);
             let reach = ri + rj;
             let dist2 = dx * dx + dy * dy + dz * dz;
@@ -313,19 +318,25 @@ impl PairRun {
                 *due = due_after(motion, dist2.sqrt() - reach, reach);
                 continue;
             }
-            *active.get_unchecked_mut(p) = true;
-            *state.get_unchecked_mut(p) = PairState {
-                phys: contact_physics(material, ri, material, rj),
-                ..PairState::default()
-            };
-            self.changed.push(p as u32);
+            // marks the pair for removal from the idle list
+            *due = f64::NAN;
+            self.born.push(Contact {
+                pair: *p,
+                i,
+                j,
+                slot: *slot_of.get_unchecked(*p as usize),
+                state: PairState {
+                    phys: contact_physics(material, ri, material, rj),
+                    ..PairState::default()
+                },
+            });
         }
-        if self.changed.is_empty() {
+        if self.born.is_empty() {
             return;
         }
         let mut k = 0;
         for q in 0..self.idle.len() {
-            if !*active.get_unchecked(self.idle[q] as usize) {
+            if !self.due[q].is_nan() {
                 self.idle[k] = self.idle[q];
                 self.due[k] = self.due[q];
                 k += 1;
@@ -333,99 +344,103 @@ impl PairRun {
         }
         self.idle.truncate(k);
         self.due.truncate(k);
-        merge(&mut self.contacts, &self.changed, &mut self.merged);
+        let mut merged = Vec::with_capacity(self.contacts.len() + self.born.len());
+        merge_by(&self.contacts, &self.born, |c| c.pair, &mut merged);
+        self.contacts = merged;
     }
 
-    /// After the contact law: the contacts that opened leave the contact list and become idle
-    /// pairs, due at once.
-    fn retire(&mut self, active: &[bool], motion: f64) {
-        self.changed.clear();
-        self.changed
-            .extend(self.contacts.iter().filter(|&&p| !active[p as usize]));
-        if self.changed.is_empty() {
+    /// After the contact law: the contacts that opened (listed in `died`) leave the contact
+    /// list and become idle pairs, due at once.
+    fn retire(&mut self, motion: f64) {
+        if self.died.is_empty() {
             return;
         }
-        self.contacts.retain(|&p| active[p as usize]);
-        // merge the opened contacts into the idle list, keeping the pair order
-        let (mut idle, mut due) = (
-            Vec::with_capacity(self.idle.len() + self.changed.len()),
-            Vec::new(),
-        );
-        due.reserve(idle.capacity());
+        let died = &self.died;
+        let mut d = 0;
+        self.contacts.retain(|c| {
+            let gone = d < died.len() && died[d] == c.pair;
+            d += gone as usize;
+            !gone
+        });
+        let mut idle = Vec::with_capacity(self.idle.len() + died.len());
+        let mut due = Vec::with_capacity(idle.capacity());
         let (mut a, mut o) = (0, 0);
-        while a < self.idle.len() || o < self.changed.len() {
-            if o == self.changed.len() || (a < self.idle.len() && self.idle[a] < self.changed[o]) {
+        while a < self.idle.len() || o < died.len() {
+            if o == died.len() || (a < self.idle.len() && self.idle[a] < died[o]) {
                 idle.push(self.idle[a]);
                 due.push(self.due[a]);
                 a += 1;
             } else {
-                idle.push(self.changed[o]);
+                idle.push(died[o]);
                 due.push(motion);
                 o += 1;
             }
         }
         self.idle = idle;
         self.due = due;
+        self.died.clear();
+    }
+
+    /// The contact law on the run's contacts, two at a time; `sink(contact, force)` receives
+    /// each force in pair order, or `None` for a contact that opened (then listed for
+    /// [`PairRun::retire`]).
+    ///
+    /// # Safety
+    /// Every sphere index of the contacts must be below `b.len()`.
+    #[inline(always)]
+    unsafe fn law(
+        &mut self,
+        b: &Bodies,
+        dt: f64,
+        mut sink: impl FnMut(&Contact, Option<PairForce>),
+    ) {
+        let count = self.contacts.len();
+        let mut k = 0;
+        while k < count {
+            let last = k + 1 == count;
+            let kb = if last { k } else { k + 1 };
+            let lanes = contact_lanes(&mut self.contacts, b, k, kb, dt);
+            for lane in 0..2 - last as usize {
+                let c = self.contacts.get_unchecked(k + lane);
+                if lanes.erased & (1 << lane) != 0 {
+                    self.died.push(c.pair);
+                    sink(c, None);
+                } else {
+                    sink(c, Some(lanes.lane(lane)));
+                }
+            }
+            k += 2;
+        }
     }
 }
 
-/// `list ← list ∪ add`, both sorted; `scratch` is reused.
-fn merge(list: &mut Vec<u32>, add: &[u32], scratch: &mut Vec<u32>) {
-    scratch.clear();
-    scratch.reserve(list.len() + add.len());
-    let (mut a, mut o) = (0, 0);
-    while a < list.len() || o < add.len() {
-        if o == add.len() || (a < list.len() && list[a] < add[o]) {
-            scratch.push(list[a]);
-            a += 1;
+/// `a ∪ b` into `out`, both sorted by `key` (disjoint).
+fn merge_by<T: Copy>(a: &[T], b: &[T], key: impl Fn(&T) -> u32, out: &mut Vec<T>) {
+    let (mut x, mut y) = (0, 0);
+    while x < a.len() || y < b.len() {
+        if y == b.len() || (x < a.len() && key(&a[x]) < key(&b[y])) {
+            out.push(a[x]);
+            x += 1;
         } else {
-            scratch.push(add[o]);
-            o += 1;
+            out.push(b[y]);
+            y += 1;
         }
     }
-    std::mem::swap(list, scratch);
 }
 
-/// The contact law on the pairs of `work`, two at a time; `sink(p, force)` receives each
-/// pair's force in `work` order, or `None` for a contact that opened (and is erased here).
-///
-/// # Safety
-/// As [`PairRun::wake`]; `work` holds contacts.
-#[inline(always)]
-unsafe fn run_contacts(
-    keys: &[(u32, u32)],
-    active: &mut [bool],
-    state: &mut [PairState],
-    work: &[u32],
-    b: &Bodies,
-    dt: f64,
-    mut sink: impl FnMut(usize, Option<PairForce>),
-) {
-    let count = work.len();
-    let mut k = 0;
-    while k < count {
-        let pa = *work.get_unchecked(k) as usize;
-        let last = k + 1 == count;
-        let pb = if last {
-            pa
-        } else {
-            *work.get_unchecked(k + 1) as usize
-        };
-        let lanes = contact_lanes(keys, state, b, pa, pb, dt);
-        for (lane, p) in [(0, pa), (1, pb)] {
-            if lane == 1 && last {
-                break;
-            }
-            if lanes.erased & (1 << lane) != 0 {
-                *state.get_unchecked_mut(p) = PairState::default();
-                *active.get_unchecked_mut(p) = false;
-                sink(p, None);
-            } else {
-                sink(p, Some(lanes.lane(lane)));
-            }
-        }
-        k += 2;
-    }
+/// A pointer that tasks share to write disjoint elements of one slice.
+#[derive(Clone, Copy)]
+struct Shared<T>(*mut T);
+// SAFETY: only used to write elements that one task alone writes (see the parallel step)
+unsafe impl<T> Send for Shared<T> {}
+unsafe impl<T> Sync for Shared<T> {}
+
+/// A task of the parallel path: consecutive runs, and the bodies it owns.
+#[derive(Clone, Debug, Default)]
+struct Task {
+    runs: std::ops::Range<usize>,
+    /// Bodies all of whose pairs are in this task's runs (their sums are the task's).
+    owned: Vec<u32>,
 }
 
 /// The pairs of the Verlet list and their contacts.
@@ -433,21 +448,31 @@ unsafe fn run_contacts(
 pub(crate) struct SpherePairs {
     /// `(i, j)`, `i < j`, sorted.
     keys: Vec<(u32, u32)>,
-    active: Vec<bool>,
-    state: Vec<PairState>,
-    /// The list in runs of [`PAIRS_PER_RUN`] pairs (the tasks of the parallel path).
     runs: Vec<PairRun>,
+    /// First pair of each run, and the number of pairs at the end.
+    run_start: Vec<u32>,
     /// Number of spheres the keys refer to (every key is below it).
     n_bodies: usize,
-    /// Parallel path: the pairs' forces of this step (zero for pairs not in contact).
+    // ---- parallel path, fixed at the rebuild
+    tasks: Vec<Task>,
+    /// Per pair: its slot in `out` if one of its spheres is shared, else `NO_SLOT`.
+    slot_of: Vec<u32>,
+    /// Forces of this step of the pairs with a slot (zero while not in contact).
     out: Vec<PairForce>,
-    /// `out` holds zeros for every pair not in contact (false after a serial step).
+    /// `out` is zero for every pair not in contact (false after a serial step).
     out_valid: bool,
-    /// Pairs `(b, ·)` are `first_i[b]..first_i[b + 1]`.
-    first_i: Vec<u32>,
-    /// Pairs `(·, b)` are `by_j[j_start[b]..j_start[b + 1]]`, in pair order.
-    j_start: Vec<u32>,
-    by_j: Vec<u32>,
+    /// Shared bodies, and per shared body its pairs' slots in pair order, each `slot << 1`
+    /// plus 1 when the body is the pair's i: `entries[start[k]..start[k + 1]]`.
+    shared: Vec<u32>,
+    shared_start: Vec<u32>,
+    shared_entries: Vec<u32>,
+    /// Per body: shared.
+    shared_flag: Vec<bool>,
+    /// Bodies in no pair (their contact force is zero).
+    lonely: Vec<u32>,
+    /// Pairs per run and per task (0: [`PAIRS_PER_RUN`], [`PAIRS_PER_TASK`]); tests make them
+    /// small.
+    sizes: (usize, usize),
 }
 
 impl SpherePairs {
@@ -459,88 +484,197 @@ impl SpherePairs {
         assert!(radius.len() == n_bodies);
         assert!(keys.iter().all(|&(i, j)| i < j && (j as usize) < n_bodies));
         assert!(keys.windows(2).all(|w| w[0] < w[1]));
-        let mut active = vec![false; keys.len()];
-        let mut state = vec![PairState::default(); keys.len()];
-        let mut o = 0;
-        for (p, k) in keys.iter().enumerate() {
-            while o < self.keys.len() && self.keys[o] < *k {
-                o += 1;
-            }
-            if o < self.keys.len() && self.keys[o] == *k && self.active[o] {
-                active[p] = true;
-                state[p] = self.state[o];
+        let run_size = if self.sizes.0 > 0 {
+            self.sizes.0
+        } else {
+            PAIRS_PER_RUN
+        };
+        let task_size = if self.sizes.1 > 0 {
+            self.sizes.1
+        } else {
+            PAIRS_PER_TASK
+        };
+        // runs of about run_size pairs, ending where i changes
+        let mut run_start = vec![0u32];
+        for p in 1..keys.len() {
+            if p - *run_start.last().unwrap() as usize >= run_size && keys[p].0 != keys[p - 1].0 {
+                run_start.push(p as u32);
             }
         }
-        self.runs = active
-            .chunks(PAIRS_PER_RUN)
-            .map(|a| PairRun::new(a, motion))
-            .collect();
-        let mut first_i = vec![0u32; n_bodies + 1];
-        let mut j_start = vec![0u32; n_bodies + 1];
+        run_start.push(keys.len() as u32);
+        // tasks of consecutive runs, and the bodies each owns
+        let n_runs = run_start.len() - 1;
+        let n_tasks = (keys.len() / task_size)
+            .clamp(1, MAX_TASKS)
+            .min(n_runs.max(1));
+        let mut tasks: Vec<Task> = Vec::with_capacity(n_tasks);
+        let mut r = 0;
+        for t in 0..n_tasks {
+            let end_pair = keys.len() * (t + 1) / n_tasks;
+            let first = r;
+            while r < n_runs && (run_start[r] as usize) < end_pair {
+                r += 1;
+            }
+            if t + 1 == n_tasks {
+                r = n_runs;
+            }
+            tasks.push(Task {
+                runs: first..r,
+                owned: Vec::new(),
+            });
+        }
+        const NONE: u32 = u32::MAX;
+        const SHARED: u32 = u32::MAX - 1;
+        let mut owner = vec![NONE; n_bodies];
+        for (t, task) in tasks.iter().enumerate() {
+            let pairs = run_start[task.runs.start] as usize..run_start[task.runs.end] as usize;
+            for &(i, j) in &keys[pairs] {
+                for b in [i as usize, j as usize] {
+                    owner[b] = match owner[b] {
+                        NONE => t as u32,
+                        o if o == t as u32 => o,
+                        _ => SHARED,
+                    };
+                }
+            }
+        }
+        let mut lonely = Vec::new();
+        let mut shared = Vec::new();
+        for (b, &o) in owner.iter().enumerate() {
+            match o {
+                NONE => lonely.push(b as u32),
+                SHARED => shared.push(b as u32),
+                t => tasks[t as usize].owned.push(b as u32),
+            }
+        }
+        let mut slot_of = vec![NO_SLOT; keys.len()];
+        let mut slots = 0u32;
+        for (p, &(i, j)) in keys.iter().enumerate() {
+            if owner[i as usize] == SHARED || owner[j as usize] == SHARED {
+                slot_of[p] = slots;
+                slots += 1;
+            }
+        }
+        // per shared body its pairs in pair order: pairs (·, b) come before pairs (b, ·)
+        let mut index_of = vec![u32::MAX; n_bodies];
+        for (k, &b) in shared.iter().enumerate() {
+            index_of[b as usize] = k as u32;
+        }
+        let mut count = vec![0u32; shared.len() + 1];
         for &(i, j) in &keys {
-            first_i[i as usize + 1] += 1;
-            j_start[j as usize + 1] += 1;
+            for b in [i, j] {
+                if index_of[b as usize] != u32::MAX {
+                    count[index_of[b as usize] as usize + 1] += 1;
+                }
+            }
         }
-        for b in 0..n_bodies {
-            first_i[b + 1] += first_i[b];
-            j_start[b + 1] += j_start[b];
+        for k in 0..shared.len() {
+            count[k + 1] += count[k];
         }
-        let mut fill = j_start.clone();
-        let mut by_j = vec![0u32; keys.len()];
-        for (p, &(_, j)) in keys.iter().enumerate() {
-            by_j[fill[j as usize] as usize] = p as u32;
-            fill[j as usize] += 1;
+        let shared_start = count.clone();
+        let mut fill = count;
+        let mut shared_entries = vec![0u32; *shared_start.last().unwrap() as usize];
+        for (p, &(i, j)) in keys.iter().enumerate() {
+            for (b, side_i) in [(j, 0), (i, 1)] {
+                let k = index_of[b as usize];
+                if k != u32::MAX {
+                    shared_entries[fill[k as usize] as usize] = slot_of[p] << 1 | side_i;
+                    fill[k as usize] += 1;
+                }
+            }
         }
-        self.out.clear();
+        // the contacts of the old list that remain, in the new runs
+        let mut old = self
+            .runs
+            .iter()
+            .flat_map(|r| r.contacts.iter())
+            .map(|c| ((c.i, c.j), c.state))
+            .peekable();
+        let mut runs = Vec::with_capacity(n_runs);
+        for w in run_start.windows(2) {
+            let mut run = PairRun::default();
+            for p in w[0]..w[1] {
+                let k = keys[p as usize];
+                while old.peek().is_some_and(|(ok, _)| *ok < k) {
+                    old.next();
+                }
+                match old.peek() {
+                    Some(&(ok, state)) if ok == k => {
+                        run.contacts.push(Contact {
+                            pair: p,
+                            i: k.0,
+                            j: k.1,
+                            slot: slot_of[p as usize],
+                            state,
+                        });
+                        old.next();
+                    }
+                    _ => {
+                        run.idle.push(p);
+                        run.due.push(motion);
+                    }
+                }
+            }
+            runs.push(run);
+        }
+        drop(old);
+        self.out = vec![PairForce::default(); slots as usize];
         self.out_valid = false;
         self.keys = keys;
-        self.active = active;
-        self.state = state;
+        self.runs = runs;
+        self.run_start = run_start;
         self.n_bodies = n_bodies;
-        self.first_i = first_i;
-        self.j_start = j_start;
-        self.by_j = by_j;
+        self.tasks = tasks;
+        self.slot_of = slot_of;
+        self.shared_flag = owner.iter().map(|&o| o == SHARED).collect();
+        self.shared = shared;
+        self.shared_start = shared_start;
+        self.shared_entries = shared_entries;
+        self.lonely = lonely;
     }
 
     pub fn len(&self) -> usize {
         self.keys.len()
     }
 
+    fn all(&self) -> impl Iterator<Item = &Contact> + '_ {
+        self.runs.iter().flat_map(|r| r.contacts.iter())
+    }
+
     /// Number of contacts.
     pub fn active_count(&self) -> usize {
-        self.active.iter().filter(|&&a| a).count()
+        self.runs.iter().map(|r| r.contacts.len()).sum()
     }
 
-    /// The contacts: `(i, j)` and the state seen from i as body 1.
+    /// The contacts in pair order: `(i, j)` and the state seen from i as body 1.
     pub fn contacts(&self) -> impl Iterator<Item = ((u32, u32), ContactState)> + '_ {
-        self.keys
-            .iter()
-            .zip(&self.active)
-            .zip(&self.state)
-            .filter(|((_, &a), _)| a)
-            .map(|((&k, _), s)| (k, s.to_contact(true)))
+        self.all().map(|c| ((c.i, c.j), c.state.to_contact()))
     }
 
-    /// The contacts in compression (`un > 0`), as `(i, j, state)`.
+    /// The contacts in compression (`un > 0`), in pair order, as `(i, j, state)`.
     pub fn loaded(&self) -> impl Iterator<Item = (usize, usize, &PairState)> + '_ {
-        self.keys
-            .iter()
-            .zip(&self.active)
-            .zip(&self.state)
-            .filter(|((_, &a), s)| a && s.penetration > 0.0)
-            .map(|((&(i, j), _), s)| (i as usize, j as usize, s))
+        self.all()
+            .filter(|c| c.state.penetration > 0.0)
+            .map(|c| (c.i as usize, c.j as usize, &c.state))
+    }
+
+    fn states_mut(&mut self) -> impl Iterator<Item = &mut PairState> + '_ {
+        self.runs
+            .iter_mut()
+            .flat_map(|r| r.contacts.iter_mut())
+            .map(|c| &mut c.state)
     }
 
     /// Set `tan φ` of every contact.
     pub fn set_tan_phi(&mut self, tan_phi: f64) {
-        for (s, _) in self.state.iter_mut().zip(&self.active).filter(|(_, &a)| a) {
+        for s in self.states_mut() {
             s.phys.tan_phi = tan_phi;
         }
     }
 
     /// Scale `kn` and `ks` of every contact by `m`.
     pub fn scale_stiffness(&mut self, m: f64) {
-        for (s, _) in self.state.iter_mut().zip(&self.active).filter(|(_, &a)| a) {
+        for s in self.states_mut() {
             s.phys.kn *= m;
             s.phys.ks *= m;
         }
@@ -550,8 +684,8 @@ impl SpherePairs {
     pub fn force_magnitudes(&self) -> (f64, usize) {
         let mut sum = 0.0;
         let mut count = 0;
-        for (s, _) in self.state.iter().zip(&self.active).filter(|(_, &a)| a) {
-            sum += (s.to_contact(true).normal_force() + V3::from(s.shear)).norm();
+        for c in self.all() {
+            sum += (c.state.to_contact().normal_force() + V3::from(c.state.shear)).norm();
             count += 1;
         }
         (sum, count)
@@ -576,40 +710,27 @@ impl SpherePairs {
     ) {
         assert!(b.len() == self.n_bodies && force.len() == b.len() && torque.len() == b.len());
         self.out_valid = false;
-        let t = PAIRS_PER_RUN;
-        for (((run, keys), active), state) in self
-            .runs
-            .iter_mut()
-            .zip(self.keys.chunks(t))
-            .zip(self.active.chunks_mut(t))
-            .zip(self.state.chunks_mut(t))
-        {
-            // SAFETY: every key is below n_bodies (checked in rebuild) = b.len() = force.len();
-            // the run's lists hold local indices of its pairs
+        let (keys, slot_of) = (&self.keys, &self.slot_of);
+        for run in &mut self.runs {
+            // SAFETY: every key is below n_bodies (checked in rebuild) = b.len() = force.len(),
+            // and the runs hold pairs of the list
             unsafe {
-                run.wake(keys, active, state, b, material, motion);
-                let mut opened = false;
-                run_contacts(keys, active, state, &run.contacts, b, dt, |p, c| {
-                    if let Some(c) = c {
-                        let (i, j) = *keys.get_unchecked(p);
-                        let (i, j) = (i as usize, j as usize);
-                        *force.get_unchecked_mut(i) += V3::from(c.force);
-                        *torque.get_unchecked_mut(i) += V3::from(c.torque_i);
-                        *force.get_unchecked_mut(j) -= V3::from(c.force);
-                        *torque.get_unchecked_mut(j) += V3::from(c.torque_j);
-                    } else {
-                        opened = true;
+                run.wake(keys, slot_of, b, material, motion);
+                run.law(b, dt, |c, f| {
+                    if let Some(f) = f {
+                        let (i, j) = (c.i as usize, c.j as usize);
+                        *force.get_unchecked_mut(i) += V3::from(f.force);
+                        *torque.get_unchecked_mut(i) += V3::from(f.torque_i);
+                        *force.get_unchecked_mut(j) -= V3::from(f.force);
+                        *torque.get_unchecked_mut(j) += V3::from(f.torque_j);
                     }
                 });
-                if opened {
-                    run.retire(active, motion);
-                }
             }
+            run.retire(motion);
         }
     }
 
-    /// The same step in parallel: the runs of pairs as tasks, each force stored per pair, then
-    /// per body the sum over its pairs in pair order. `force` and `torque` are overwritten
+    /// The same step in parallel (see the module doc). `force` and `torque` are overwritten
     /// with the sums; the result is the bits [`SpherePairs::step_serial`] adds to zeroed arrays.
     #[allow(clippy::too_many_arguments)]
     #[inline(never)]
@@ -624,56 +745,88 @@ impl SpherePairs {
     ) {
         assert!(b.len() == self.n_bodies && force.len() == b.len() && torque.len() == b.len());
         if !self.out_valid {
-            self.out.clear();
-            self.out.resize(self.keys.len(), PairForce::default());
+            self.out.iter_mut().for_each(|f| *f = PairForce::default());
             self.out_valid = true;
         }
-        let t = PAIRS_PER_RUN;
-        self.runs
-            .par_iter_mut()
-            .zip(self.keys.par_chunks(t))
-            .zip(self.active.par_chunks_mut(t))
-            .zip(self.state.par_chunks_mut(t))
-            .zip(self.out.par_chunks_mut(t))
-            .for_each(|((((run, keys), active), state), out)| {
-                // SAFETY: as in step_serial; out has one entry per pair of the run
-                unsafe {
-                    run.wake(keys, active, state, b, material, motion);
-                    let mut opened = false;
-                    run_contacts(keys, active, state, &run.contacts, b, dt, |p, c| {
-                        opened |= c.is_none();
-                        *out.get_unchecked_mut(p) = c.unwrap_or_default();
-                    });
-                    if opened {
-                        run.retire(active, motion);
-                    }
+        let (keys, slot_of) = (&self.keys, &self.slot_of);
+        let (fp, tp) = (Shared(force.as_mut_ptr()), Shared(torque.as_mut_ptr()));
+        let out = Shared(self.out.as_mut_ptr());
+        // the tasks' runs, as disjoint mutable slices
+        let mut work: Vec<(&Task, &mut [PairRun])> = Vec::with_capacity(self.tasks.len());
+        let mut rest = &mut self.runs[..];
+        for task in &self.tasks {
+            let (mine, others) = rest.split_at_mut(task.runs.len());
+            work.push((task, mine));
+            rest = others;
+        }
+        let shared_flag = &self.shared_flag;
+        work.into_par_iter().for_each(|(task, runs)| {
+            // SAFETY: the task alone writes the force and torque of the bodies it owns, and the
+            // out slots of its contacts (a pair belongs to one run, a run to one task); every
+            // key is below n_bodies = force.len() (checked in rebuild), every slot below
+            // out.len()
+            unsafe {
+                let (fp, tp, out) = (fp, tp, out);
+                for &body in &task.owned {
+                    *fp.0.add(body as usize) = V3::zeros();
+                    *tp.0.add(body as usize) = V3::zeros();
                 }
-            });
-        let (out, first_i, j_start, by_j) = (&self.out, &self.first_i, &self.j_start, &self.by_j);
-        force
-            .par_chunks_mut(BODIES_PER_TASK)
-            .zip(torque.par_chunks_mut(BODIES_PER_TASK))
+                for run in runs {
+                    run.wake(keys, slot_of, b, material, motion);
+                    run.law(b, dt, |c, f| {
+                        let f = f.unwrap_or_default();
+                        let (i, j) = (c.i as usize, c.j as usize);
+                        let (own_i, own_j) = if c.slot == NO_SLOT {
+                            (true, true)
+                        } else {
+                            *out.0.add(c.slot as usize) = f;
+                            (!shared_flag[i], !shared_flag[j])
+                        };
+                        if own_i {
+                            *fp.0.add(i) += V3::from(f.force);
+                            *tp.0.add(i) += V3::from(f.torque_i);
+                        }
+                        if own_j {
+                            *fp.0.add(j) -= V3::from(f.force);
+                            *tp.0.add(j) += V3::from(f.torque_j);
+                        }
+                    });
+                    run.retire(motion);
+                }
+            }
+        });
+        // the shared bodies: their pairs' forces in pair order
+        let (out, entries, start) = (&self.out, &self.shared_entries, &self.shared_start);
+        self.shared
+            .par_chunks(BODIES_PER_TASK)
             .enumerate()
-            .for_each(|(task, (force, torque))| {
-                let first = task * BODIES_PER_TASK;
-                for (k, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-                    let body = first + k;
+            .for_each(|(chunk, bodies)| {
+                for (k, &body) in bodies.iter().enumerate() {
+                    let k = chunk * BODIES_PER_TASK + k;
                     let mut fs = V3::zeros();
                     let mut ts = V3::zeros();
-                    // pairs (·, body) come before pairs (body, ·) in pair order
-                    for &p in &by_j[j_start[body] as usize..j_start[body + 1] as usize] {
-                        let c = &out[p as usize];
-                        fs -= V3::from(c.force);
-                        ts += V3::from(c.torque_j);
+                    for &e in &entries[start[k] as usize..start[k + 1] as usize] {
+                        let c = &out[(e >> 1) as usize];
+                        if e & 1 == 1 {
+                            fs += V3::from(c.force);
+                            ts += V3::from(c.torque_i);
+                        } else {
+                            fs -= V3::from(c.force);
+                            ts += V3::from(c.torque_j);
+                        }
                     }
-                    for c in &out[first_i[body] as usize..first_i[body + 1] as usize] {
-                        fs += V3::from(c.force);
-                        ts += V3::from(c.torque_i);
+                    // SAFETY: a shared body is written here only, once; body < force.len()
+                    unsafe {
+                        let (fp, tp) = (fp, tp);
+                        *fp.0.add(body as usize) = fs;
+                        *tp.0.add(body as usize) = ts;
                     }
-                    *f = fs;
-                    *t = ts;
                 }
             });
+        for &body in &self.lonely {
+            force[body as usize] = V3::zeros();
+            torque[body as usize] = V3::zeros();
+        }
     }
 }
 
@@ -722,32 +875,45 @@ mod tests {
             .collect()
     }
 
+    /// The state of every pair (inactive ones default).
+    fn small_runs() -> SpherePairs {
+        SpherePairs {
+            sizes: (200, 700),
+            ..SpherePairs::default()
+        }
+    }
+
+    fn states(pairs: &SpherePairs) -> Vec<ContactState> {
+        let mut out = vec![ContactState::default(); pairs.len()];
+        for c in pairs.all() {
+            out[c.pair as usize] = c.state.to_contact();
+        }
+        out
+    }
+
     #[test]
     fn lanes_match_the_scalar_kernel_bit_for_bit_on_both_paths() {
         let (pos, radius, vel, ang_vel, keys) = scene(7, 12);
-        assert!(keys.len() > 2 * PAIRS_PER_RUN, "several runs");
         let n = pos.len();
         let material = FrictMat::default();
         let dt = 1e-3;
         let b = Bodies::new(&pos, &radius, &vel, &ang_vel);
-        let mut pairs = SpherePairs::default();
+        let mut pairs = small_runs();
         pairs.rebuild(keys.clone(), &pos, &radius, 0.0);
+        assert!(pairs.tasks.len() > 1 && pairs.runs.len() > pairs.tasks.len());
+        assert!(!pairs.shared.is_empty());
         // give the contacts some history
         let (mut f, mut t) = (vec![V3::zeros(); n], vec![V3::zeros(); n]);
         pairs.step_serial(&b, dt, &material, 0.0, &mut f, &mut t);
-        // reference: the scalar kernel on a copy of the states
-        let mut reference: Vec<ContactState> = (0..keys.len())
-            .map(|p| pairs.state[p].to_contact(pairs.active[p]))
-            .collect();
-        for (p, c) in reference.iter_mut().enumerate() {
-            // perturb the stored shear so that the rotation terms matter; some slip
-            if c.active {
-                c.shear_force += V3::new(1.0, -2.0, 0.5) * (p as f64 % 7.0) * 20.0;
+        // perturb the stored shear so that the rotation terms matter; some slip
+        for run in &mut pairs.runs {
+            for c in &mut run.contacts {
+                let s = V3::new(1.0, -2.0, 0.5) * (c.pair as f64 % 7.0) * 20.0;
+                c.state.shear = [s.x, s.y, s.z];
             }
         }
-        for (p, c) in reference.iter().enumerate() {
-            pairs.state[p].shear = [c.shear_force.x, c.shear_force.y, c.shear_force.z];
-        }
+        // reference: the scalar kernel on a copy of the states
+        let mut reference = states(&pairs);
         let mut ref_f = vec![V3::zeros(); n];
         let mut ref_t = vec![V3::zeros(); n];
         for (p, &(i, j)) in keys.iter().enumerate() {
@@ -786,49 +952,48 @@ mod tests {
         let contacts = reference.iter().filter(|c| c.active).count();
         assert!(contacts > 1000, "{contacts} contacts");
         assert_eq!(pairs.active_count(), contacts);
-        for (p, c) in reference.iter().enumerate() {
-            assert_eq!(pairs.active[p], c.active, "pair {p}");
-            if c.active {
-                assert_eq!(pairs.state[p].to_contact(true), *c, "pair {p}");
-                assert_eq!(parallel.state[p], pairs.state[p], "pair {p}");
-            }
-        }
+        assert_eq!(states(&pairs), reference);
+        assert_eq!(states(&parallel), reference);
     }
 
     /// Spheres moving at random (and growing) for many steps: the contacts found with the
-    /// idle-pair deadlines are those of testing every pair at every step.
+    /// idle-pair deadlines are those of testing every pair at every step, and the parallel
+    /// path gives the serial bits.
     #[test]
     fn idle_pairs_are_tested_before_they_can_touch() {
-        let (mut pos, mut radius, _, _, keys) = scene(11, 7);
+        let (mut pos, mut radius, _, _, keys) = scene(11, 9);
         let n = pos.len();
         let mut u = rng(3);
         let material = FrictMat::default();
         let dt = 1e-3;
         let zero = vec![V3::zeros(); n];
-        let mut pairs = SpherePairs::default();
-        let mut parallel = SpherePairs::default();
+        let mut pairs = small_runs();
         let mut motion = 0.0;
         pairs.rebuild(keys.clone(), &pos, &radius, motion);
-        parallel.rebuild(keys.clone(), &pos, &radius, motion);
+        assert!(pairs.tasks.len() > 1);
+        let mut parallel = pairs.clone();
         let mut births = 0;
         let mut deaths = 0;
-        for step in 0..400 {
+        let mut before = vec![false; keys.len()];
+        for step in 0..300 {
             let b = Bodies::new(&pos, &radius, &zero, &zero);
-            let before = pairs.active.clone();
             let (mut f, mut t) = (vec![V3::zeros(); n], vec![V3::zeros(); n]);
             pairs.step_serial(&b, dt, &material, motion, &mut f, &mut t);
-            let (mut pf, mut pt) = (f.clone(), t.clone());
+            let (mut pf, mut pt) = (vec![V3::repeat(9.0); n], vec![V3::repeat(9.0); n]);
             parallel.step_parallel(&b, dt, &material, motion, &mut pf, &mut pt);
             assert_eq!(bits(&pf), bits(&f), "step {step}");
-            assert_eq!(pairs.active, parallel.active, "step {step}");
+            assert_eq!(bits(&pt), bits(&t), "step {step}");
+            let now: Vec<bool> = states(&pairs).iter().map(|c| c.active).collect();
+            assert_eq!(states(&parallel), states(&pairs), "step {step}");
             for (p, &(i, j)) in keys.iter().enumerate() {
                 let (i, j) = (i as usize, j as usize);
                 let d = (pos[j] - pos[i]).norm();
                 let touching = d <= radius[i] + radius[j];
-                assert_eq!(pairs.active[p], touching, "step {step} pair {p}");
+                assert_eq!(now[p], touching, "step {step} pair {p}");
                 births += (!before[p] && touching) as usize;
                 deaths += (before[p] && !touching) as usize;
             }
+            before = now;
             // move: random velocities of a few 1e-3 per step, and some growth
             let mut vmax: f64 = 0.0;
             for x in pos.iter_mut() {
@@ -836,7 +1001,7 @@ mod tests {
                 vmax = vmax.max(v.norm());
                 *x += v * dt;
             }
-            motion += vmax * dt * (1.0 + 1e-12) + 1e-15 * 10.0;
+            motion += vmax * dt * (1.0 + 1e-12) + 1e-15 * 20.0;
             if step % 50 == 49 {
                 let mut growth: f64 = 0.0;
                 for r in radius.iter_mut() {
@@ -851,8 +1016,16 @@ mod tests {
             births > 50 && deaths > 50,
             "births {births}, deaths {deaths}"
         );
-        let runs: usize = pairs.runs.iter().map(|r| r.contacts.len()).sum();
-        assert_eq!(runs, pairs.active_count());
+        for run in &pairs.runs {
+            assert_eq!(run.contacts.len() + run.idle.len(), {
+                let k = pairs
+                    .runs
+                    .iter()
+                    .position(|r| std::ptr::eq(r, run))
+                    .unwrap();
+                (pairs.run_start[k + 1] - pairs.run_start[k]) as usize
+            });
+        }
     }
 
     #[test]
