@@ -239,6 +239,18 @@ mod imp {
 
 pub(crate) use imp::F2;
 
+/// Ask for the cache line holding `*p` ahead of its use (a hint; nothing on other targets).
+#[inline(always)]
+pub(crate) fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults, whatever the address; SSE is part of the x86-64 baseline
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Three lanes pairs: one 3-vector per lane.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct V2 {

@@ -32,7 +32,7 @@
 //! This module knows nothing of walls, permanent forces, the integrator or the time step.
 
 use super::contact::ContactState;
-use super::lanes::{F2, V2};
+use super::lanes::{prefetch, F2, V2};
 use super::material::{contact_physics, ContactPhysics, FrictMat};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -43,10 +43,14 @@ type V3 = Vector3<f64>;
 /// contact costs a merge of its run's lists.
 const PAIRS_PER_RUN: usize = 2048;
 /// Pairs per task of the parallel path, at least (the result does not depend on it).
-const PAIRS_PER_TASK: usize = 16 * 1024;
+const PAIRS_PER_TASK: usize = 4096;
 /// Tasks of the parallel path, at most: a few per core balances the load, and each task
 /// boundary makes the bodies across it shared.
 const MAX_TASKS: usize = 8;
+/// From this many spheres up the sphere data no longer fits the caches near the core, and the
+/// contact law prefetches the data of the spheres `j` a few contacts ahead (the spheres `i`
+/// come in order, which the hardware prefetcher follows).
+const PREFETCH_MIN_BODIES: usize = 8192;
 /// Shared bodies per task of the parallel gather.
 const BODIES_PER_TASK: usize = 256;
 
@@ -383,12 +387,12 @@ impl PairRun {
 
     /// The contact law on the run's contacts, two at a time; `sink(contact, force)` receives
     /// each force in pair order, or `None` for a contact that opened (then listed for
-    /// [`PairRun::retire`]).
+    /// [`PairRun::retire`]). `PREFETCH`: see [`PREFETCH_MIN_BODIES`].
     ///
     /// # Safety
     /// Every sphere index of the contacts must be below `b.len()`.
     #[inline(always)]
-    unsafe fn law(
+    unsafe fn law<const PREFETCH: bool>(
         &mut self,
         b: &Bodies,
         dt: f64,
@@ -399,6 +403,15 @@ impl PairRun {
         while k < count {
             let last = k + 1 == count;
             let kb = if last { k } else { k + 1 };
+            if PREFETCH && k + 8 < count {
+                for q in [k + 7, k + 8] {
+                    let j = self.contacts.get_unchecked(q).j as usize;
+                    prefetch(b.pos.as_ptr().add(j));
+                    prefetch(b.vel.as_ptr().add(j));
+                    prefetch(b.ang_vel.as_ptr().add(j));
+                    prefetch(b.radius.as_ptr().add(j));
+                }
+            }
             let lanes = contact_lanes(&mut self.contacts, b, k, kb, dt);
             for lane in 0..2 - last as usize {
                 let c = self.contacts.get_unchecked(k + lane);
@@ -711,20 +724,29 @@ impl SpherePairs {
         assert!(b.len() == self.n_bodies && force.len() == b.len() && torque.len() == b.len());
         self.out_valid = false;
         let (keys, slot_of) = (&self.keys, &self.slot_of);
+        let prefetch = b.len() >= PREFETCH_MIN_BODIES;
         for run in &mut self.runs {
-            // SAFETY: every key is below n_bodies (checked in rebuild) = b.len() = force.len(),
-            // and the runs hold pairs of the list
-            unsafe {
-                run.wake(keys, slot_of, b, material, motion);
-                run.law(b, dt, |c, f| {
-                    if let Some(f) = f {
-                        let (i, j) = (c.i as usize, c.j as usize);
+            let sink = |c: &Contact, f: Option<PairForce>| {
+                if let Some(f) = f {
+                    let (i, j) = (c.i as usize, c.j as usize);
+                    // SAFETY: every key is below n_bodies (checked in rebuild) = force.len()
+                    unsafe {
                         *force.get_unchecked_mut(i) += V3::from(f.force);
                         *torque.get_unchecked_mut(i) += V3::from(f.torque_i);
                         *force.get_unchecked_mut(j) -= V3::from(f.force);
                         *torque.get_unchecked_mut(j) += V3::from(f.torque_j);
                     }
-                });
+                }
+            };
+            // SAFETY: every key is below n_bodies (checked in rebuild) = b.len(), and the runs
+            // hold pairs of the list
+            unsafe {
+                run.wake(keys, slot_of, b, material, motion);
+                if prefetch {
+                    run.law::<true>(b, dt, sink);
+                } else {
+                    run.law::<false>(b, dt, sink);
+                }
             }
             run.retire(motion);
         }
@@ -773,7 +795,7 @@ impl SpherePairs {
                 }
                 for run in runs {
                     run.wake(keys, slot_of, b, material, motion);
-                    run.law(b, dt, |c, f| {
+                    run.law::<true>(b, dt, |c, f| {
                         let f = f.unwrap_or_default();
                         let (i, j) = (c.i as usize, c.j as usize);
                         let (own_i, own_j) = if c.slot == NO_SLOT {
