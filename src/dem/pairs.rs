@@ -41,7 +41,7 @@ type V3 = Vector3<f64>;
 
 /// Pairs per run of the list, about (a run ends where `i` changes). Creating or erasing a
 /// contact costs a merge of its run's lists.
-const PAIRS_PER_RUN: usize = 2048;
+const PAIRS_PER_RUN: usize = 1024;
 /// Pairs per task of the parallel path, at least (the result does not depend on it).
 const PAIRS_PER_TASK: usize = 4096;
 /// Tasks of the parallel path, at most: a few per core balances the load, and each task
