@@ -283,10 +283,17 @@ struct PairRun {
     /// Idle pairs (global indices), each with the motion at which it must be tested again.
     idle: Vec<u32>,
     due: Vec<f64>,
-    /// Scratch: contacts created at this step, and pairs of the contacts erased.
+    /// Scratch: contacts created at this step with their places in `idle`, and the places in
+    /// `contacts` of the contacts erased.
     born: Vec<Contact>,
+    born_at: Vec<u32>,
     died: Vec<u32>,
+    merged: Vec<Contact>,
 }
+
+/// Up to this many contacts created or erased in a run at one step are moved in place (a
+/// memmove each); more are merged.
+const FEW_CHANGES: usize = 4;
 
 impl PairRun {
     /// Test the idle pairs that are due (Ig2_Sphere_Sphere_ScGeom's `(r1 + r2)² ≥ d²`, as
@@ -307,7 +314,8 @@ impl PairRun {
         motion: f64,
     ) {
         self.born.clear();
-        for (p, due) in self.idle.iter().zip(self.due.iter_mut()) {
+        self.born_at.clear();
+        for (q, (p, due)) in self.idle.iter().zip(self.due.iter_mut()).enumerate() {
             if *due > motion {
                 continue;
             }
@@ -322,8 +330,7 @@ impl PairRun {
                 *due = due_after(motion, dist2.sqrt() - reach, reach);
                 continue;
             }
-            // marks the pair for removal from the idle list
-            *due = f64::NAN;
+            self.born_at.push(q as u32);
             self.born.push(Contact {
                 pair: *p,
                 i,
@@ -338,9 +345,23 @@ impl PairRun {
         if self.born.is_empty() {
             return;
         }
+        if self.born.len() <= FEW_CHANGES {
+            for &q in self.born_at.iter().rev() {
+                self.idle.remove(q as usize);
+                self.due.remove(q as usize);
+            }
+            for c in &self.born {
+                let at = self.contacts.partition_point(|x| x.pair < c.pair);
+                self.contacts.insert(at, *c);
+            }
+            return;
+        }
         let mut k = 0;
+        let mut gone = self.born_at.iter().peekable();
         for q in 0..self.idle.len() {
-            if !self.due[q].is_nan() {
+            if gone.peek() == Some(&&(q as u32)) {
+                gone.next();
+            } else {
                 self.idle[k] = self.idle[q];
                 self.due[k] = self.due[q];
                 k += 1;
@@ -348,18 +369,32 @@ impl PairRun {
         }
         self.idle.truncate(k);
         self.due.truncate(k);
-        let mut merged = Vec::with_capacity(self.contacts.len() + self.born.len());
-        merge_by(&self.contacts, &self.born, |c| c.pair, &mut merged);
-        self.contacts = merged;
+        self.merged.clear();
+        merge_by(&self.contacts, &self.born, |c| c.pair, &mut self.merged);
+        std::mem::swap(&mut self.contacts, &mut self.merged);
     }
 
-    /// After the contact law: the contacts that opened (listed in `died`) leave the contact
-    /// list and become idle pairs, due at once.
+    /// After the contact law: the contacts that opened (their places listed in `died`) leave
+    /// the contact list and become idle pairs, due at once.
     fn retire(&mut self, motion: f64) {
         if self.died.is_empty() {
             return;
         }
-        let died = &self.died;
+        if self.died.len() <= FEW_CHANGES {
+            for &k in self.died.iter().rev() {
+                let pair = self.contacts.remove(k as usize).pair;
+                let at = self.idle.partition_point(|&p| p < pair);
+                self.idle.insert(at, pair);
+                self.due.insert(at, motion);
+            }
+            self.died.clear();
+            return;
+        }
+        let died: Vec<u32> = self
+            .died
+            .iter()
+            .map(|&k| self.contacts[k as usize].pair)
+            .collect();
         let mut d = 0;
         self.contacts.retain(|c| {
             let gone = d < died.len() && died[d] == c.pair;
@@ -416,7 +451,7 @@ impl PairRun {
             for lane in 0..2 - last as usize {
                 let c = self.contacts.get_unchecked(k + lane);
                 if lanes.erased & (1 << lane) != 0 {
-                    self.died.push(c.pair);
+                    self.died.push((k + lane) as u32);
                     sink(c, None);
                 } else {
                     sink(c, Some(lanes.lane(lane)));
