@@ -1,11 +1,14 @@
-//! Cost of one DEM iteration on the bundled 1k and 5k packings, in the scene that
+//! Cost of one DEM iteration on the bundled 1k, 5k and 40k packings, in the scene that
 //! `yade-scripts/dem_bench.py` times in Yade (spheres in frictionless walls at their extents,
 //! all walls servo-controlled to 1e5 Pa, Yade's drainage-example engines). When Yade's JSON of
 //! the same run is in `target/bench/yade-dem-<case>.json`, the ratio is written to
 //! `target/bench/rows-dem.txt`, which `scripts/bench_report.py` prints with the other rows.
 //!
-//! Each case is timed with the default settings and with the parallel (rayon, fixed force
-//! chunks) path forced on, whose results do not depend on the thread count.
+//! Each case is timed on the serial and on the parallel (rayon) path; both give the same bits
+//! (`DemParams::parallel_min_spheres` picks one, the row marked "default"). Yade runs on one
+//! thread. The 40k case is skipped unless `DEM_BENCH_40K=1` (its Yade JSON takes minutes:
+//! `PACKING=reference-data/bench40k/packing.txt OUT=target/bench/yade-dem-bench40k.json
+//! ITERS=500 nice yade -x -n yade-scripts/dem_bench.py`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
@@ -13,9 +16,10 @@ use std::time::{Duration, Instant};
 use twophase::dem::{Dem, DemParams, FrictMat};
 use twophase::packing::read_packing;
 
-const CASES: [(&str, &str); 2] = [
+const CASES: [(&str, &str); 3] = [
     ("n1000", "reference-data/n1000/packing.txt"),
     ("n5000", "reference-data/n5000/packing.txt"),
+    ("bench40k", "reference-data/bench40k/packing.txt"),
 ];
 
 fn scene(path: &Path, parallel_min_spheres: usize) -> Dem {
@@ -57,15 +61,26 @@ fn bench_dem(c: &mut Criterion) {
             eprintln!("skipping {name}: {} not found", path.display());
             continue;
         }
-        for (label, threshold) in [
-            ("iteration", DemParams::default().parallel_min_spheres),
-            ("iteration-parallel", 0),
-        ] {
+        let big = name == "bench40k";
+        if big && std::env::var("DEM_BENCH_40K").map_or(true, |v| v != "1") {
+            eprintln!("skipping {name} (DEM_BENCH_40K=1 times it)");
+            continue;
+        }
+        for (path_name, threshold) in [("serial", usize::MAX), ("parallel", 0)] {
             let mut dem = scene(&path, threshold);
-            group.bench_function(format!("{name}/{label}"), |b| b.iter(|| dem.step()));
+            let default =
+                (dem.len() >= DemParams::default().parallel_min_spheres) == (threshold == 0);
+            let label = if default {
+                format!("iteration-{path_name} (default)")
+            } else {
+                format!("iteration-{path_name}")
+            };
+            group.bench_function(format!("{name}/iteration-{path_name}"), |b| {
+                b.iter(|| dem.step())
+            });
             // a plain timing of the same work for the ratio row
             let t = Instant::now();
-            let n = 1000;
+            let n = if big { 300 } else { 1000 };
             dem.run(n);
             let rust = t.elapsed().as_secs_f64() / n as f64;
             let yade = yade_iteration_s(name);
