@@ -310,10 +310,11 @@ fn generated_packing_has_the_psd_and_the_target_porosity() {
     }
 }
 
+/// The 5k packing: several tasks on the parallel path, with bodies shared between them.
 #[test]
 fn parallel_path_gives_the_serial_bits() {
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference-data/n1000/packing.txt");
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference-data/n5000/packing.txt");
     let (packing, _) = twophase::packing::read_packing(&path).unwrap();
     let run = |threads: usize, parallel_min_spheres: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -334,10 +335,10 @@ fn parallel_path_gives_the_serial_bits() {
             .unwrap();
             dem.control.max_vel = 10.0;
             dem.set_isotropic_stress(-2e5);
-            dem.run(300);
+            dem.run(150);
             dem.set_contact_friction(0.2);
             dem.set_oedometer(2, -4e5);
-            dem.run(300);
+            dem.run(150);
             let contacts: Vec<_> = dem.sphere_contacts().collect();
             (
                 dem.to_packing(),
@@ -349,7 +350,7 @@ fn parallel_path_gives_the_serial_bits() {
         })
     };
     let serial = run(1, usize::MAX);
-    assert!(serial.4.len() > 1500, "{} contacts", serial.4.len());
+    assert!(serial.4.len() > 8000, "{} contacts", serial.4.len());
     assert_eq!(serial, run(1, 0));
     assert_eq!(serial, run(2, 0));
 }
