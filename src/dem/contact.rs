@@ -202,6 +202,41 @@ pub fn wall_sphere_geometry(
     })
 }
 
+/// One step of a frictionless wall–sphere contact (`tan φ = 0`), fused: the geometry of
+/// [`wall_sphere_geometry`] without shear terms, then [`cundall_strack`], whose shear force is
+/// then zero and whose torques vanish (the force is along the normal). Returns the normal force
+/// on the wall along its axis (`−kn un · inward`; the sphere receives the opposite), or `None`
+/// when the pair does not touch or the contact opens (then erased).
+///
+/// `new_phys` gives the physics of a contact created at this step; it must be frictionless.
+#[inline]
+pub fn wall_sphere_frictionless_step(
+    state: &mut ContactState,
+    wall: &WallPlane,
+    x: &V3,
+    r: f64,
+    new_phys: impl FnOnce() -> ContactPhysics,
+) -> Option<f64> {
+    let distance = wall.inward * (x[wall.axis] - wall.position);
+    let penetration = r - distance;
+    if penetration < 0.0 {
+        if state.active {
+            *state = ContactState::default();
+        }
+        return None;
+    }
+    if !state.active {
+        state.active = true;
+        state.phys = new_phys();
+        state.shear_force = V3::zeros();
+    }
+    let mut normal = V3::zeros();
+    normal[wall.axis] = wall.inward;
+    state.normal = normal;
+    state.penetration = penetration;
+    Some(-(wall.inward * (state.phys.kn * penetration.max(0.0))))
+}
+
 /// Forces of one step of a contact, with the torques they exert.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactForce {
@@ -275,8 +310,11 @@ pub fn cundall_strack(
 }
 
 /// One step of a sphere–sphere contact, fused: [`sphere_sphere_geometry`] then
-/// [`cundall_strack`], written out in scalars for the inner loop of the DEM (the split functions
-/// stay as the readable reference, and a test holds the two to the same numbers).
+/// [`cundall_strack`], written out in scalars (the split functions stay as the readable
+/// reference, and a test holds the two to round-off). Two rearrangements save operations and
+/// change only the round-off: the rotational relative velocity as `n × (r1 ω1 + r2 ω2)`, and
+/// the Coulomb limit from `(kn un)²` instead of `|Fn|²`. The DEM's two-lane kernel
+/// (`pairs.rs`) performs exactly these operations, and a test holds it to the same bits.
 ///
 /// `new_phys` gives the physics of a contact created at this step.
 #[allow(clippy::too_many_arguments)]
@@ -342,24 +380,27 @@ pub fn sphere_sphere_step(
             sy = fy - cy;
             sz = fz - cz;
         }
-        // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n)
+        // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n), as
+        // α (v2 − v1) + n × (r1 ω1 + r2 ω2)
         let alpha = (r1 + r2) * inv;
-        let (ax, ay, az) = (-r2 * nx, -r2 * ny, -r2 * nz);
-        let (bx, by, bz) = (r1 * nx, r1 * ny, r1 * nz);
-        let mut rx =
-            (k2.vel.x - k1.vel.x) * alpha + (w2.y * az - w2.z * ay) - (w1.y * bz - w1.z * by);
-        let mut ry =
-            (k2.vel.y - k1.vel.y) * alpha + (w2.z * ax - w2.x * az) - (w1.z * bx - w1.x * bz);
-        let mut rz =
-            (k2.vel.z - k1.vel.z) * alpha + (w2.x * ay - w2.y * ax) - (w1.x * by - w1.y * bx);
+        let (qx, qy, qz) = (
+            r1 * w1.x + r2 * w2.x,
+            r1 * w1.y + r2 * w2.y,
+            r1 * w1.z + r2 * w2.z,
+        );
+        let mut rx = (k2.vel.x - k1.vel.x) * alpha + (ny * qz - nz * qy);
+        let mut ry = (k2.vel.y - k1.vel.y) * alpha + (nz * qx - nx * qz);
+        let mut rz = (k2.vel.z - k1.vel.z) * alpha + (nx * qy - ny * qx);
         let dn = nx * rx + ny * ry + nz * rz;
         rx -= nx * dn;
         ry -= ny * dn;
         rz -= nz * dn;
-        sx -= rx * dt * phys.ks;
-        sy -= ry * dt * phys.ks;
-        sz -= rz * dt * phys.ks;
-        let max_fs = (fnx * fnx + fny * fny + fnz * fnz) * (phys.tan_phi * phys.tan_phi);
+        let dt_ks = dt * phys.ks;
+        sx -= rx * dt_ks;
+        sy -= ry * dt_ks;
+        sz -= rz * dt_ks;
+        // |Fn|² = (kn un)², n being a unit vector
+        let max_fs = (fn_mag * fn_mag) * (phys.tan_phi * phys.tan_phi);
         let fs2 = sx * sx + sy * sy + sz * sz;
         if fs2 > max_fs {
             let k = (max_fs / fs2).sqrt();
@@ -624,6 +665,52 @@ mod tests {
         let g = wall_sphere_geometry(&s, &wall, &V3::new(0.0, 0.0, r - pen), r, &k, 1e-3, true)
             .unwrap();
         assert!(g.shear_increment.norm() < 1e-15);
+    }
+
+    #[test]
+    fn frictionless_wall_step_matches_geometry_plus_law() {
+        let phys = ContactPhysics {
+            kn: 3e6,
+            ks: 1e6,
+            tan_phi: 0.0,
+        };
+        for (k, z) in [9.2, 9.55, 9.62, 9.7, 9.4, 9.58].into_iter().enumerate() {
+            for inward in [1.0, -1.0] {
+                let wall = WallPlane {
+                    axis: k % 3,
+                    inward,
+                    position: 10.0 * inward.min(0.0).abs() + 0.2 * inward,
+                    velocity: 0.1,
+                };
+                let mut x = V3::new(0.3, -0.2, 0.1);
+                x[wall.axis] = if inward > 0.0 { z - 9.0 } else { z };
+                let mut a = ContactState::default();
+                if k % 2 == 1 {
+                    a.active = true;
+                    a.phys = phys;
+                    a.normal[wall.axis] = inward;
+                }
+                let mut b = a;
+                let k = Kinematics {
+                    vel: V3::new(0.1, 0.2, 0.3),
+                    ang_vel: V3::new(-1.0, 2.0, 0.5),
+                };
+                let full = wall_sphere_geometry(&a, &wall, &x, 0.5, &k, 1e-3, false)
+                    .and_then(|g| cundall_strack(&mut a, &g, || phys));
+                let fast = wall_sphere_frictionless_step(&mut b, &wall, &x, 0.5, || phys);
+                assert_eq!(a, b);
+                assert_eq!(full.is_some(), fast.is_some());
+                if let (Some(f), Some(fw)) = (full, fast) {
+                    assert_eq!(f.force[wall.axis].to_bits(), fw.to_bits());
+                    for c in 0..3 {
+                        if c != wall.axis {
+                            assert_eq!(f.force[c], 0.0);
+                        }
+                    }
+                    assert_eq!(f.torque2, V3::zeros());
+                }
+            }
+        }
     }
 
     #[test]
