@@ -23,12 +23,24 @@ fn coupled_n1000_within_the_yade_scatter() {
         agreement.gated().count() >= 6,
         "strain and saturation are gated"
     );
-    // The same limits hold between Yade and its perturbed runs (the tolerances' own basis).
-    let yade_vs_yade = compare_dirs(
-        &case.join("yade-coupled"),
-        &case.join("yade-coupled-perturbed"),
-        Some(&tol),
-    )
-    .unwrap();
-    assert!(yade_vs_yade.passed(), "{}", yade_vs_yade.to_markdown());
+    // The same limits hold between Yade and each of its perturbed runs (the tolerances' own
+    // basis: provenance [coupled.scatter] and [coupled.scatter_runs]).
+    let mut perturbed = vec![case.join("yade-coupled-perturbed")];
+    for entry in std::fs::read_dir(case.join("yade-coupled-scatter")).unwrap() {
+        perturbed.push(entry.unwrap().path());
+    }
+    assert!(
+        perturbed.len() >= 9,
+        "{} perturbed Yade runs",
+        perturbed.len()
+    );
+    for dir in &perturbed {
+        let yade_vs_yade = compare_dirs(&case.join("yade-coupled"), dir, Some(&tol)).unwrap();
+        assert!(
+            yade_vs_yade.passed(),
+            "{}: {}",
+            dir.display(),
+            yade_vs_yade.to_markdown()
+        );
+    }
 }
