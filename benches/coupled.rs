@@ -2,10 +2,15 @@
 //! protocol of `docs/coupled-protocol.md`): stabilisation, network, 150 pc steps with fluid
 //! forces and 1000+ DEM iterations each. `make bench` times Yade's run of the same protocol
 //! (`yade-scripts/drainage_dem.py`) in the same run and prints the ratio.
+//!
+//! Then one timed run of the same protocol on the 40k-sphere packing
+//! (`scenes/coupled-bench40k.toml`; the limit is 5 min, Yade is not run there: its
+//! 150 steps of 1000+ iterations would take hours), written to `target/bench/rows-coupled.txt`
+//! for `scripts/bench_report.py`. `COUPLED_BENCH_40K=0` skips it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use twophase::scene::Scene;
 
 fn bench_coupled(c: &mut Criterion) {
@@ -23,6 +28,32 @@ fn bench_coupled(c: &mut Criterion) {
         b.iter(|| twophase::pipeline::run_scene(&scene, None, out.path()).expect("coupled run"))
     });
     group.finish();
+    if std::env::var("COUPLED_BENCH_40K").is_ok_and(|v| v == "0") {
+        return;
+    }
+    let mut big = Scene::from_file(&root.join("scenes/coupled-bench40k.toml")).expect("scene");
+    if !big.packing.exists() {
+        eprintln!("skipping the 40k run: {} not found", big.packing.display());
+        return;
+    }
+    big.output.plots = false;
+    big.output.vtk = false;
+    big.output.pore_states = false;
+    let t = Instant::now();
+    twophase::pipeline::run_scene(&big, None, out.path()).expect("coupled 40k run");
+    let total = t.elapsed().as_secs_f64();
+    let row = format!(
+        "{:<62} {:>12} {:>12} {:>9}\n",
+        "coupled drainage, N=40k, 150 steps (one run; limit 300 s)",
+        format!("{total:.1} s"),
+        "—",
+        "—"
+    );
+    print!("{row}");
+    let dir = root.join("target/bench");
+    if std::fs::create_dir_all(&dir).is_ok() {
+        let _ = std::fs::write(dir.join("rows-coupled.txt"), row);
+    }
 }
 
 criterion_group!(benches, bench_coupled);
