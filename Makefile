@@ -2,7 +2,8 @@
 #
 #   make run        the default scene: installs CGAL if missing, builds, runs, prints a summary
 #   make test       the test suite (what CI runs)
-#   make bench      Rust vs Yade timings, measured in the same run, printed as ratios
+#   make bench      Rust vs Yade timings, measured in the same run, printed as ratios (~25 min;
+#                   DEM_BENCH_40K=0, DEM_BENCH_PACK=0, COUPLED_BENCH_40K=0 skip the 40k rows)
 #   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
 #   make reference  re-run Yade for every reference case (needs Yade)
 
@@ -62,7 +63,7 @@ bench: build deps-yade
 	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-dem-n1000.json yade -x -n yade-scripts/dem_bench.py
 	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-dem-n5000.json yade -x -n yade-scripts/dem_bench.py
 	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-coupled-n1000 FORCE_STEPS=none yade -x -n yade-scripts/drainage_dem.py
-	$(CARGO) bench --bench network --bench drainage --bench dem --bench forces --bench coupled
+	DEM_BENCH_40K=$${DEM_BENCH_40K:-1} DEM_BENCH_PACK=$${DEM_BENCH_PACK:-1} $(CARGO) bench --bench network --bench drainage --bench dem --bench forces --bench coupled
 	python3 scripts/bench_report.py target/bench target/criterion
 
 clean-results:
