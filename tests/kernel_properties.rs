@@ -5,7 +5,8 @@
 use proptest::prelude::*;
 use twophase::geometry::body_radius::{body_radius_yade, body_radius_yade_full_scan};
 use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
-use twophase::geometry::msp::{msp_yade, msp_yade_plain, MspBranch};
+use twophase::geometry::inscribed_circle::inscribed_radius_yade;
+use twophase::geometry::msp::{msp_yade, msp_yade_plain, Msp, MspBranch};
 use twophase::geometry::solid_angle::solid_angle;
 use twophase::geometry::{CellVertex, Vec3};
 use twophase::profile::WallVolumeConstants;
@@ -46,8 +47,22 @@ fn throat_with(f_max: f64) -> impl Strategy<Value = ([Vec3; 3], [f64; 3])> {
         })
 }
 
-fn msp(p: &[Vec3; 3], r: &[f64; 3]) -> f64 {
-    msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]).radius
+/// How closely two yade-profile MS-P answers for the same throat (permuted or rescaled) must
+/// agree, relative. On one closed-form branch (gap or inscribed radius): 1e-12. Yade's
+/// bisection defines its answer only to its tolerance 1e-6·r_max (a midpoint within rounding
+/// of the root can go either way), and a decision at a near-tie (ΔF(r_min) within rounding of 0
+/// or of ΔF(r_max)) can move the throat to another branch, whose answer is then the same to
+/// within that tolerance too (seen: gap vs inscribed radius 2.2e-9 apart): 1e-6.
+fn msp_bound(a: &Msp, b: &Msp) -> f64 {
+    if a.branch == b.branch && a.branch != MspBranch::Bisect {
+        1e-12
+    } else {
+        1e-6
+    }
+}
+
+fn msp(p: &[Vec3; 3], r: &[f64; 3]) -> Msp {
+    msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2])
 }
 
 proptest! {
@@ -68,35 +83,34 @@ proptest! {
             let q = perm.map(|i| p[i]);
             let s = perm.map(|i| r[i]);
             let got = msp(&q, &s);
-            prop_assert!((got - base).abs() <= 1e-12 * base, "perm {:?}: {} vs {}", perm, got, base);
+            let bound = msp_bound(&got, &base);
+            prop_assert!(
+                (got.radius - base.radius).abs() <= bound * base.radius,
+                "perm {:?}: {:?} vs {:?}", perm, got, base
+            );
         }
     }
 
     #[test]
     fn msp_scales_with_the_lengths((p, r) in throat_with(0.45), k in -20i32..10, d in -6i32..4) {
-        // With every pair apart (radii below half the shortest edge), Yade's absolute floors
-        // (r_min = 1e-11 when no pair has a gap, 1e-10 for a negative inscribed radius) do not
-        // enter, and powers of two scale every floating-point operation exactly: bitwise.
+        // With every pair apart (radii below half the shortest edge) and Yade's inscribed
+        // radius positive, Yade's absolute floors (r_min = 1e-11 when no pair has a gap, 1e-10
+        // for a negative inscribed radius: its quadratic's root can be negative for small
+        // spheres far apart) do not enter, and powers of two scale every floating-point
+        // operation exactly: bitwise.
+        prop_assume!(inscribed_radius_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]) > 0.0);
         let s = 2f64.powi(k);
         let m = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
         let sc = |x: f64| x * s;
         let q = p.map(|c| c.map(sc));
         let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
         prop_assert_eq!(got.radius, m.radius * s);
-        // Decimal factors: 1e-12 on the closed-form branches; on the bisection branch Yade's
-        // answer is only defined to its tolerance 1e-6·r_max (a midpoint within rounding of
-        // the root can go either way), and that is the bound.
+        // Decimal factors round: within `msp_bound`.
         let s = 10f64.powi(d);
         let q = p.map(|c| c.map(|x| x * s));
         let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
         let rel = (got.radius / (m.radius * s) - 1.0).abs();
-        // A decision at a near-tie (ΔF(r_min) within rounding of 0) can also move a throat
-        // between the bisection and the gap branch, whose answers are then that close.
-        if m.branch == MspBranch::Bisect || got.branch == MspBranch::Bisect {
-            prop_assert!(rel < 1e-6, "{} vs {}", got.radius, m.radius * s);
-        } else {
-            prop_assert!(rel < 1e-12, "{} vs {}", got.radius, m.radius * s);
-        }
+        prop_assert!(rel < msp_bound(&got, &m), "{:?} vs {:?} (scaled by {})", got, m, s);
     }
 
     #[test]
@@ -152,7 +166,7 @@ fn symmetric_configuration_gives_symmetric_results() {
     let facets = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
     let radii: Vec<f64> = facets
         .iter()
-        .map(|f| msp(&f.map(|i| c[i]), &[1.0; 3]))
+        .map(|f| msp(&f.map(|i| c[i]), &[1.0; 3]).radius)
         .collect();
     for r in &radii {
         assert!((r / radii[0] - 1.0).abs() < 1e-12, "{radii:?}");
