@@ -232,10 +232,9 @@ unsafe fn contact_lanes(
     let max_fs = (fn_mag * fn_mag) * (tan_phi * tan_phi);
     let fs2 = shear.dot(&shear);
     let slip = fs2.gt(max_fs);
-    if slip.bits() != 0 {
-        let k = slip.select((max_fs / fs2).sqrt(), F2::splat(1.0));
-        shear = shear.scale(k);
-    }
+    // every lane scaled, by exactly 1 where it does not slip: no branch to mispredict
+    let k = slip.select((max_fs / fs2).sqrt(), F2::splat(1.0));
+    shear = shear.scale(k);
     let frictionless = tan_phi.eq(F2::splat(0.0));
     if frictionless.bits() != 0 {
         shear = V2 {
@@ -287,6 +286,8 @@ struct PairRun {
     /// `contacts` of the contacts erased.
     born: Vec<Contact>,
     born_at: Vec<u32>,
+    /// Scratch: the places in `idle` of the pairs due at this step.
+    due_now: Vec<u32>,
     died: Vec<u32>,
     merged: Vec<Contact>,
 }
@@ -315,10 +316,19 @@ impl PairRun {
     ) {
         self.born.clear();
         self.born_at.clear();
-        for (q, (p, due)) in self.idle.iter().zip(self.due.iter_mut()).enumerate() {
-            if *due > motion {
-                continue;
-            }
+        // the pairs due, listed without a branch per idle pair (which pairs are due follows
+        // no pattern a branch predictor could learn)
+        self.due_now.resize(self.idle.len(), 0);
+        let mut count = 0;
+        for (q, due) in self.due.iter().enumerate() {
+            *self.due_now.get_unchecked_mut(count) = q as u32;
+            count += 1 - (*due > motion) as usize;
+        }
+        for &q in self.due_now.get_unchecked(..count) {
+            let (p, due) = (
+                self.idle.get_unchecked(q as usize),
+                self.due.get_unchecked_mut(q as usize),
+            );
             let (i, j) = *keys.get_unchecked(*p as usize);
             let (iu, ju) = (i as usize, j as usize);
             let (xi, xj) = (b.pos.get_unchecked(iu), b.pos.get_unchecked(ju));
@@ -330,7 +340,7 @@ impl PairRun {
                 *due = due_after(motion, dist2.sqrt() - reach, reach);
                 continue;
             }
-            self.born_at.push(q as u32);
+            self.born_at.push(q);
             self.born.push(Contact {
                 pair: *p,
                 i,
