@@ -159,6 +159,12 @@ pub struct CouplingTimings {
     pub forces_precompute_s: f64,
     pub forces_s: f64,
     pub dem_s: f64,
+    /// Of the DEM's time over the whole run (stabilisation included): contact forces,
+    /// integration, neighbour lists; and its iterations.
+    pub dem_contacts_s: f64,
+    pub dem_integration_s: f64,
+    pub dem_neighbors_s: f64,
+    pub dem_iterations: u64,
 }
 
 /// The fluid-force evaluator of a profile.
@@ -336,6 +342,11 @@ pub fn coupled_drainage(
         });
         progress(k + 1, n_steps);
     }
+    let z = dem.times;
+    timings.dem_contacts_s = z.forces.as_secs_f64();
+    timings.dem_integration_s = z.integration.as_secs_f64();
+    timings.dem_neighbors_s = z.neighbors.as_secs_f64();
+    timings.dem_iterations = dem.iteration();
     Ok(CoupledRun {
         mesh,
         outcome: CoupledOutcome {
