@@ -589,7 +589,16 @@ impl Dem {
     }
 
     /// Run `n` iterations.
+    ///
+    /// On the parallel path the iterations run on a worker thread of rayon's pool (inside
+    /// `rayon::scope`), so each step's parallel parts are shared with the other workers
+    /// without this thread handing every one of them to the pool and sleeping until it is
+    /// done. The results are the same either way.
     pub fn run(&mut self, n: u64) {
+        if self.parallel() && rayon::current_thread_index().is_none() {
+            rayon::scope(|_| self.run(n));
+            return;
+        }
         for _ in 0..n {
             self.step();
         }
