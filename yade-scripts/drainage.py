@@ -43,28 +43,11 @@ try:
     layout = ty.choose_layout(len(spheres), tc.env_str("LAYOUT"))
     scene = ty.Scene(spheres, layout)
     n = scene.n
-    e = scene.make_engine([0, 0, -1e8, 0, 0, 0], engine_class)  # the example's initial values
-    e.isPhaseTrapped = True
-    t_init = time.perf_counter()
-    e.initialization()
-    initialization_s = time.perf_counter() - t_init
-    scene.check_engine_ids(e)
-    e.surfaceTension = gamma  # the example sets it after initialization(); only invasion() uses it
+    e, initialization_s = scene.drainage_engine(gamma, engine_class)
 
     nc = e.nCells()
     verts = scene.cell_vertices(e)
-    pimposed = [bool(e.getCellPImposed(c)) for c in range(nc)]
-    for c in range(nc):
-        if pimposed[c] != (ty.reservoir_of(verts[c], n) != "none"):
-            tc.die("getCellPImposed(%d) disagrees with the cell's wall vertices %s" % (c, verts[c]))
-    free = [c for c in range(nc) if not pimposed[c]]
-
-    drained_step = [-1] * nc
-    trapped_step = [-1] * nc
-    rewetted = 0       # a drained cell found saturated again (not expected in primary drainage)
-    untrapped = 0      # a trapped cell found not trapped again
-    trapped_then_drained = 0
-    trapped_nw_max = 0
+    cells = ty.CellStates(e, verts, n)
     wrc_rows = []
     invasion_s = []
     readout_s = 0.0
@@ -79,29 +62,7 @@ try:
         invasion_s.append(time.perf_counter() - t_inv)
 
         t_read = time.perf_counter()
-        n_drained = 0
-        n_trapped = 0
-        n_trapped_nw = 0
-        for c in free:
-            sat = e.getCellSaturation(c)
-            trap = bool(e.getCellIsTrapW(c))
-            if sat == 0:
-                n_drained += 1
-                if drained_step[c] < 0:
-                    drained_step[c] = step
-                    if trapped_step[c] >= 0:
-                        trapped_then_drained += 1
-            elif drained_step[c] >= 0:
-                rewetted += 1
-            if trap:
-                n_trapped += 1
-                if trapped_step[c] < 0:
-                    trapped_step[c] = step
-            elif trapped_step[c] >= 0 and sat != 0:
-                untrapped += 1
-            if e.getCellIsTrapNW(c):
-                n_trapped_nw += 1
-        trapped_nw_max = max(trapped_nw_max, n_trapped_nw)
+        n_drained, n_trapped = cells.read(e, step)
         sw = e.getSaturation(False)
         sw_walls = e.getSaturation(True)
         readout_s += time.perf_counter() - t_read
@@ -109,17 +70,9 @@ try:
         wrc_rows.append("%d,%s,%s,%s,%d,%d,%s,%s" % (step, tc.fmt(pc), tc.fmt(pc_norm), tc.fmt(sw), n_drained,
                                                     n_trapped, tc.fmt(pg), tc.fmt(sw_walls)))
 
-    # Pcondition (reservoir) cells are never drained nor trapped: they stay -1.
-    pore_rows = []
-    for c in range(nc):
-        key = sorted(verts[c])
-        pore_rows.append((key, "%d,%d,%d,%d,%d,%d,%s,%d" % (key[0], key[1], key[2], key[3], drained_step[c],
-                                                          trapped_step[c], ty.reservoir_of(verts[c], n), c)))
-    pore_rows.sort()
     results.write("wrc.csv", "step,pc,pc_norm,sw,n_drained,n_trapped,pg,sw_with_walls\n"
                   + "".join(r + "\n" for r in wrc_rows))
-    results.write("pore_states.csv", "v0,v1,v2,v3,drained_step,trapped_step,reservoir,cell_id\n"
-                  + "".join(r + "\n" for _, r in pore_rows))
+    results.write("pore_states.csv", cells.pore_states_csv())
     inv_total = sum(invasion_s)
     run = {
         "program": "yade",
@@ -142,16 +95,16 @@ try:
         "counts": {
             "spheres": n,
             "cells": nc,
-            "pcondition_cells": nc - len(free),
+            "pcondition_cells": nc - len(cells.free),
             "steps": len(pgs),
-            "drained_final": sum(1 for c in free if drained_step[c] >= 0),
+            "drained_final": cells.drained_final(),
             "trapped_final": int(wrc_rows and int(wrc_rows[-1].split(",")[5])),
         },
         "checks": {
-            "rewetted_cell_steps": rewetted,
-            "untrapped_cell_steps": untrapped,
-            "trapped_then_drained_cells": trapped_then_drained,
-            "max_trapped_nw_cells": trapped_nw_max,
+            "rewetted_cell_steps": cells.rewetted,
+            "untrapped_cell_steps": cells.untrapped,
+            "trapped_then_drained_cells": cells.trapped_then_drained,
+            "max_trapped_nw_cells": cells.trapped_nw_max,
         },
         "timings": {
             "initialization_s": initialization_s,

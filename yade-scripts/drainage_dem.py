@@ -234,25 +234,11 @@ try:
                   + "".join("%s %s %s %s\n" % tuple(F(v) for v in p) for p in pos_start))
 
     # §3 network, never rebuilt
-    e = scene.make_engine([0, 0, -1e8, 0, 0, 0], engine_class)  # the example's initial values
-    e.isPhaseTrapped = True
-    t_init = time.perf_counter()
-    e.initialization()
-    initialization_s = time.perf_counter() - t_init
-    scene.check_engine_ids(e)
-    e.surfaceTension = gamma  # set after initialization(), as the example
+    e, initialization_s = scene.drainage_engine(gamma, engine_class)
 
     nc = e.nCells()
     verts = scene.cell_vertices(e)
-    pimposed = [bool(e.getCellPImposed(c)) for c in range(nc)]
-    for c in range(nc):
-        if pimposed[c] != (ty.reservoir_of(verts[c], n) != "none"):
-            tc.die("getCellPImposed(%d) disagrees with the cell's wall vertices %s" % (c, verts[c]))
-    free = [c for c in range(nc) if not pimposed[c]]
-
-    drained_step = [-1] * nc
-    trapped_step = [-1] * nc
-    rewetted = untrapped = trapped_then_drained = trapped_nw_max = 0
+    cells = ty.CellStates(e, verts, n)
     wrc_rows = []
     force_rows = []
     max_force_sum = 0.0  # max |sum of fluidForce over all bodies| (not 0: hull facets are skipped)
@@ -272,27 +258,7 @@ try:
         per["invasion_s"].append(time.perf_counter() - t0)
 
         t0 = time.perf_counter()
-        n_drained = n_trapped = n_trapped_nw = 0
-        for c in free:
-            sat = e.getCellSaturation(c)
-            trap = bool(e.getCellIsTrapW(c))
-            if sat == 0:
-                n_drained += 1
-                if drained_step[c] < 0:
-                    drained_step[c] = step
-                    if trapped_step[c] >= 0:
-                        trapped_then_drained += 1
-            elif drained_step[c] >= 0:
-                rewetted += 1
-            if trap:
-                n_trapped += 1
-                if trapped_step[c] < 0:
-                    trapped_step[c] = step
-            elif trapped_step[c] >= 0 and sat != 0:
-                untrapped += 1
-            if e.getCellIsTrapNW(c):
-                n_trapped_nw += 1
-        trapped_nw_max = max(trapped_nw_max, n_trapped_nw)
+        n_drained, n_trapped = cells.read(e, step)
         sw = e.getSaturation(False)
         sw_walls = e.getSaturation(True)
         per["readout_s"].append(time.perf_counter() - t0)
@@ -345,16 +311,9 @@ try:
               % (step, pg, sw, strain_yy, per["iterations"][-1], per["step_s"][-1]))
         sys.stdout.flush()
 
-    pore_rows = []
-    for c in range(nc):
-        key = sorted(verts[c])
-        pore_rows.append((key, "%d,%d,%d,%d,%d,%d,%s,%d" % (key[0], key[1], key[2], key[3], drained_step[c],
-                                                          trapped_step[c], ty.reservoir_of(verts[c], n), c)))
-    pore_rows.sort()
     results.write("wrc.csv", "step,pc,pc_norm,sw,n_drained,n_trapped,strain_yy,stress_yy,sw_with_walls,iterations,"
                   "unbalanced,pg,strain_yy_example\n" + "".join(r + "\n" for r in wrc_rows))
-    results.write("pore_states.csv", "v0,v1,v2,v3,drained_step,trapped_step,reservoir,cell_id\n"
-                  + "".join(r + "\n" for _, r in pore_rows))
+    results.write("pore_states.csv", cells.pore_states_csv())
     results.write("forces.csv", "step,body,fx,fy,fz\n" + "".join(r + "\n" for r in force_rows))
 
     strains = [float(r.split(",")[6]) for r in wrc_rows]
@@ -403,9 +362,9 @@ try:
         "counts": {
             "spheres": n,
             "cells": nc,
-            "pcondition_cells": nc - len(free),
+            "pcondition_cells": nc - len(cells.free),
             "steps": len(pgs),
-            "drained_final": sum(1 for c in free if drained_step[c] >= 0),
+            "drained_final": cells.drained_final(),
             "trapped_final": int(wrc_rows[-1].split(",")[5]),
             "dem_iterations_drainage": sum(per["iterations"]),
             "dem_iterations_total": int(O.iter),
@@ -417,10 +376,10 @@ try:
             "final_stress_yy": float(wrc_rows[-1].split(",")[7]),
         },
         "checks": {
-            "rewetted_cell_steps": rewetted,
-            "untrapped_cell_steps": untrapped,
-            "trapped_then_drained_cells": trapped_then_drained,
-            "max_trapped_nw_cells": trapped_nw_max,
+            "rewetted_cell_steps": cells.rewetted,
+            "untrapped_cell_steps": cells.untrapped,
+            "trapped_then_drained_cells": cells.trapped_then_drained,
+            "max_trapped_nw_cells": cells.trapped_nw_max,
             "max_abs_fluid_force_sum": max_force_sum,
             "max_rel_fluid_force_sum": max_force_sum_rel,
             "max_abs_strain_vs_wall_positions": strain_check,

@@ -70,13 +70,7 @@ try:
     layout = ty.choose_layout(len(spheres), tc.env_str("LAYOUT"))
     scene = ty.Scene(spheres, layout)
     n = scene.n
-    e = scene.make_engine([0, 0, -1e8, 0, 0, 0], engine_class)  # the example's initial values
-    e.isPhaseTrapped = True
-    t_init = time.perf_counter()
-    e.initialization()
-    initialization_s = time.perf_counter() - t_init
-    scene.check_engine_ids(e)
-    e.surfaceTension = gamma
+    e, initialization_s = scene.drainage_engine(gamma, engine_class)
     # Build Yade's cache of unit force vectors now (see the header): the recorded calls then all
     # take the cached path.
     t_cache = time.perf_counter()

@@ -12,6 +12,8 @@
 # bodies 0..5 then spheres 6..N+5, default wallIds; ids are mapped (wall k -> N+k, body b -> b-6).
 # check_wall_ids.py checks that both layouts give the same network.
 
+import time
+
 import twophase_common as tc
 
 from yade import utils
@@ -99,6 +101,19 @@ class Scene:
         e.bndCondValue = list(bnd_cond_value)
         return e
 
+    def drainage_engine(self, gamma, engine_class="TwoPhaseFlowEngine"):
+        """The example's drainage engine: its initial bndCondValue, isPhaseTrapped, initialization()
+        (timed), the wall ids checked, then surfaceTension = gamma (the example sets it after
+        initialization(); only invasion() uses it).  Returns (engine, initialization seconds)."""
+        e = self.make_engine([0, 0, -1e8, 0, 0, 0], engine_class)
+        e.isPhaseTrapped = True
+        t_init = time.perf_counter()
+        e.initialization()
+        initialization_s = time.perf_counter() - t_init
+        self.check_engine_ids(e)
+        e.surfaceTension = gamma
+        return e, initialization_s
+
     def check_engine_ids(self, e):
         """After initialization(): the engine's wall ids are the expected ones."""
         n = self.n
@@ -158,3 +173,68 @@ def reservoir_of(vs, n):
     if n + 2 in vs:
         return "W"
     return "none"
+
+
+class CellStates:
+    """Per-cell drainage states of a TwoPhaseFlowEngine read after each `invasion()`: the step each
+    free (not Pcondition) cell first drained and first became trapped, the per-step counts, and
+    the anomalies primary drainage should not show (counted, not fatal).
+
+    `verts` are the cells' contract vertex ids (Scene.cell_vertices); the engine's
+    `getCellPImposed` must agree with the cells' wall vertices (the reservoirs)."""
+
+    def __init__(self, e, verts, n):
+        self.verts = verts
+        self.n = n
+        nc = len(verts)
+        pimposed = [bool(e.getCellPImposed(c)) for c in range(nc)]
+        for c in range(nc):
+            if pimposed[c] != (reservoir_of(verts[c], n) != "none"):
+                tc.die("getCellPImposed(%d) disagrees with the cell's wall vertices %s" % (c, verts[c]))
+        self.free = [c for c in range(nc) if not pimposed[c]]
+        self.drained_step = [-1] * nc
+        self.trapped_step = [-1] * nc
+        self.rewetted = 0  # a drained cell found saturated again (not expected in primary drainage)
+        self.untrapped = 0  # a trapped cell found not trapped again
+        self.trapped_then_drained = 0
+        self.trapped_nw_max = 0
+
+    def read(self, e, step):
+        """Record the states after the invasion of `step`; returns (n_drained, n_trapped)."""
+        n_drained = n_trapped = n_trapped_nw = 0
+        for c in self.free:
+            sat = e.getCellSaturation(c)
+            trap = bool(e.getCellIsTrapW(c))
+            if sat == 0:
+                n_drained += 1
+                if self.drained_step[c] < 0:
+                    self.drained_step[c] = step
+                    if self.trapped_step[c] >= 0:
+                        self.trapped_then_drained += 1
+            elif self.drained_step[c] >= 0:
+                self.rewetted += 1
+            if trap:
+                n_trapped += 1
+                if self.trapped_step[c] < 0:
+                    self.trapped_step[c] = step
+            elif self.trapped_step[c] >= 0 and sat != 0:
+                self.untrapped += 1
+            if e.getCellIsTrapNW(c):
+                n_trapped_nw += 1
+        self.trapped_nw_max = max(self.trapped_nw_max, n_trapped_nw)
+        return n_drained, n_trapped
+
+    def drained_final(self):
+        return sum(1 for c in self.free if self.drained_step[c] >= 0)
+
+    def pore_states_csv(self):
+        """`pore_states.csv` (the contract's columns plus Yade's cell id), sorted by vertex ids.
+        Pcondition (reservoir) cells are never drained nor trapped: they stay -1."""
+        rows = []
+        for c, vs in enumerate(self.verts):
+            k = sorted(vs)
+            rows.append((k, "%d,%d,%d,%d,%d,%d,%s,%d" % (k[0], k[1], k[2], k[3], self.drained_step[c],
+                                                       self.trapped_step[c], reservoir_of(vs, self.n), c)))
+        rows.sort()
+        return ("v0,v1,v2,v3,drained_step,trapped_step,reservoir,cell_id\n"
+                + "".join(r + "\n" for _, r in rows))
