@@ -13,6 +13,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import twophase_common as tc  # noqa: E402
+import twophase_yade as ty  # noqa: E402
 
 from yade import utils  # noqa: E402
 
@@ -28,18 +29,7 @@ mx = Vector3(*[max(s[a] + s[3] for s in spheres) for a in range(3)])
 O.bodies.append(aabbWalls((mn, mx), thickness=0, material="frictionless"))
 O.bodies.append([utils.sphere((s[0], s[1], s[2]), s[3], material="spheres") for s in spheres])
 triax = TriaxialStressController(internalCompaction=False, goal1=-1e5, goal2=-1e5, goal3=-1e5, max_vel=10)
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-    InteractionLoop(
-        [Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
-        [Ip2_FrictMat_FrictMat_FrictPhys()],
-        [Law2_ScGeom_FrictPhys_CundallStrack()],
-    ),
-    GlobalStiffnessTimeStepper(active=1, timeStepUpdateInterval=100, timestepSafetyCoefficient=0.8),
-    triax,
-    NewtonIntegrator(damping=0.4),
-]
+O.engines = ty.example_dem_engines(triax)
 O.run(warmup, True)
 wall0, cpu0 = time.perf_counter(), time.process_time()
 O.run(iters, True)

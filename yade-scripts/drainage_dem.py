@@ -146,18 +146,7 @@ try:
     n = scene.n
     triax = TriaxialStressController(internalCompaction=False, goal1=CONFINING, goal2=CONFINING, goal3=CONFINING,
                                      max_vel=10, label="triax")
-    O.engines = [
-        ForceResetter(),
-        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
-        InteractionLoop(
-            [Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
-            [Ip2_FrictMat_FrictMat_FrictPhys()],
-            [Law2_ScGeom_FrictPhys_CundallStrack()],
-        ),
-        GlobalStiffnessTimeStepper(active=1, timeStepUpdateInterval=100, timestepSafetyCoefficient=0.8),
-        triax,
-        NewtonIntegrator(damping=0.4),
-    ]
+    O.engines = ty.example_dem_engines(triax)
     if any(abs(float(g)) != 0.0 for g in O.engines[-1].gravity):
         tc.die("internal: gravity is not zero")
 

@@ -17,7 +17,10 @@ import time
 import twophase_common as tc
 
 from yade import utils
-from yade.wrapper import Omega, TwoPhaseFlowEngine, UnsaturatedEngine
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, ForceResetter, GlobalStiffnessTimeStepper,
+                          Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, InsertionSortCollider, InteractionLoop,
+                          Ip2_FrictMat_FrictMat_FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator,
+                          Omega, TwoPhaseFlowEngine, UnsaturatedEngine)
 
 O = Omega()
 
@@ -238,3 +241,21 @@ class CellStates:
         rows.sort()
         return ("v0,v1,v2,v3,drained_step,trapped_step,reservoir,cell_id\n"
                 + "".join(r + "\n" for _, r in rows))
+
+
+def example_dem_engines(triax):
+    """The DEM engines of Yade's drainage example around the stress controller `triax`:
+    Cundall–Strack contacts between spheres and box walls, GlobalStiffnessTimeStepper (every 100
+    iterations, safety 0.8), NewtonIntegrator with damping 0.4 (no gravity)."""
+    return [
+        ForceResetter(),
+        InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()]),
+        InteractionLoop(
+            [Ig2_Sphere_Sphere_ScGeom(), Ig2_Box_Sphere_ScGeom()],
+            [Ip2_FrictMat_FrictMat_FrictPhys()],
+            [Law2_ScGeom_FrictPhys_CundallStrack()],
+        ),
+        GlobalStiffnessTimeStepper(active=1, timeStepUpdateInterval=100, timestepSafetyCoefficient=0.8),
+        triax,
+        NewtonIntegrator(damping=0.4),
+    ]
