@@ -1,14 +1,17 @@
-//! Two `f64` lanes, for the DEM's inner loops: two contacts (or two bodies) go through the same
-//! arithmetic side by side.
+//! `f64` lanes for the DEM's inner loops: two or four contacts (or two bodies) go through the
+//! same arithmetic side by side.
 //!
-//! On x86-64 a lane pair is an SSE2 register (`__m128d`; SSE2 is part of the x86-64 baseline, so
-//! no `target-cpu` flag is needed); elsewhere it is a plain `[f64; 2]`. Every operation is the
-//! IEEE operation of each lane (no fused multiply–add, no approximate reciprocal), so a lane's
-//! result has the same bits as the scalar expression it replaces.
+//! [`F2`] is two lanes: on x86-64 an SSE2 register (`__m128d`; SSE2 is part of the x86-64
+//! baseline, so no `target-cpu` flag is needed); elsewhere a plain `[f64; 2]`. [`F4`] is four
+//! lanes as two `F2` side by side: the two halves' instructions alternate, so two independent
+//! chains of long-latency operations (square roots, divisions) are in flight at once. Every
+//! operation is the IEEE operation of each lane (no fused multiply–add, no approximate
+//! reciprocal), so a lane's result has the same bits as the scalar expression it replaces.
+//! [`Lanes`] is what the contact law needs of either; [`Vl`] is a 3-vector of lanes.
 //!
-//! This module owns the lane type only; it knows nothing of contacts or bodies.
+//! This module owns the lane types only; it knows nothing of contacts or bodies.
 
-use std::ops::{Add, Neg, Sub};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 #[cfg(target_arch = "x86_64")]
 mod imp {
@@ -237,7 +240,7 @@ mod imp {
     }
 }
 
-pub(crate) use imp::F2;
+pub(crate) use imp::{Mask2, F2};
 
 /// Ask for the cache line holding `*p` ahead of its use (a hint; nothing on other targets).
 #[inline(always)]
@@ -251,13 +254,209 @@ pub(crate) fn prefetch<T>(p: *const T) {
     let _ = p;
 }
 
-/// Three lanes pairs: one 3-vector per lane.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct V2 {
-    pub x: F2,
-    pub y: F2,
-    pub z: F2,
+/// `N` `f64` lanes and a per-lane condition: what the contact law needs of a lane type.
+pub(crate) trait Lanes<const N: usize>:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    type Mask: Copy;
+    fn from_array(a: [f64; N]) -> Self;
+    fn to_array(self) -> [f64; N];
+    fn splat(a: f64) -> Self;
+    fn sqrt(self) -> Self;
+    fn gt(self, other: Self) -> Self::Mask;
+    fn lt(self, other: Self) -> Self::Mask;
+    fn eq(self, other: Self) -> Self::Mask;
+    /// Bit k set when lane k of `m` is true.
+    fn bits(m: Self::Mask) -> u32;
+    /// `if m { a } else { b }` per lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `if m { +0.0 } else { a }` per lane.
+    fn zero_or(m: Self::Mask, a: Self) -> Self;
 }
+
+/// Four `f64` lanes in one AVX register (`__m256d`), for code compiled with AVX enabled (a
+/// `#[target_feature(enable = "avx")]` function, called only where the CPU has AVX; the
+/// operations here are inlined into it).
+#[cfg(target_arch = "x86_64")]
+mod avx4 {
+    use super::*;
+    use std::arch::x86_64::*;
+
+    // SAFETY (every `unsafe` block in this module): the intrinsics are AVX, and an `F4Avx`
+    // value exists only in code that runs on a CPU with AVX (see the module doc).
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct F4Avx(__m256d);
+    macro_rules! b4 {
+        ($tr:ident, $f:ident, $i:ident) => {
+            impl $tr for F4Avx {
+                type Output = F4Avx;
+                #[inline(always)]
+                fn $f(self, o: F4Avx) -> F4Avx {
+                    F4Avx(unsafe { $i(self.0, o.0) })
+                }
+            }
+        };
+    }
+    b4!(Add, add, _mm256_add_pd);
+    b4!(Sub, sub, _mm256_sub_pd);
+    b4!(Mul, mul, _mm256_mul_pd);
+    b4!(Div, div, _mm256_div_pd);
+    impl Neg for F4Avx {
+        type Output = F4Avx;
+        #[inline(always)]
+        fn neg(self) -> F4Avx {
+            F4Avx(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+    impl Lanes<4> for F4Avx {
+        type Mask = __m256d;
+        #[inline(always)]
+        fn from_array(a: [f64; 4]) -> F4Avx {
+            F4Avx(unsafe { _mm256_set_pd(a[3], a[2], a[1], a[0]) })
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+        #[inline(always)]
+        fn splat(a: f64) -> F4Avx {
+            F4Avx(unsafe { _mm256_set1_pd(a) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> F4Avx {
+            F4Avx(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn gt(self, o: F4Avx) -> __m256d {
+            unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn lt(self, o: F4Avx) -> __m256d {
+            unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn eq(self, o: F4Avx) -> __m256d {
+            unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn bits(m: __m256d) -> u32 {
+            unsafe { _mm256_movemask_pd(m) as u32 }
+        }
+        #[inline(always)]
+        fn select(m: __m256d, a: F4Avx, b: F4Avx) -> F4Avx {
+            F4Avx(unsafe { _mm256_blendv_pd(b.0, a.0, m) })
+        }
+        #[inline(always)]
+        fn zero_or(m: __m256d, a: F4Avx) -> F4Avx {
+            F4Avx(unsafe { _mm256_andnot_pd(m, a.0) })
+        }
+    }
+}
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx4::F4Avx;
+
+/// Whether this CPU runs [`F4Avx`] code.
+pub(crate) fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    return false;
+}
+
+/// Four `f64` lanes: lanes 0–1 in the first [`F2`], 2–3 in the second.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F4(F2, F2);
+
+macro_rules! f4_binop {
+    ($tr:ident, $f:ident) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                F4($tr::$f(self.0, o.0), $tr::$f(self.1, o.1))
+            }
+        }
+    };
+}
+f4_binop!(Add, add);
+f4_binop!(Sub, sub);
+f4_binop!(Mul, mul);
+f4_binop!(Div, div);
+
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        F4(-self.0, -self.1)
+    }
+}
+
+impl Lanes<4> for F4 {
+    type Mask = (Mask2, Mask2);
+    #[inline(always)]
+    fn from_array(a: [f64; 4]) -> F4 {
+        F4(F2::new(a[0], a[1]), F2::new(a[2], a[3]))
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        [
+            self.0.lane0(),
+            self.0.lane1(),
+            self.1.lane0(),
+            self.1.lane1(),
+        ]
+    }
+    #[inline(always)]
+    fn splat(a: f64) -> F4 {
+        F4(F2::splat(a), F2::splat(a))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F4 {
+        F4(self.0.sqrt(), self.1.sqrt())
+    }
+    #[inline(always)]
+    fn gt(self, o: F4) -> Self::Mask {
+        (self.0.gt(o.0), self.1.gt(o.1))
+    }
+    #[inline(always)]
+    fn lt(self, o: F4) -> Self::Mask {
+        (self.0.lt(o.0), self.1.lt(o.1))
+    }
+    #[inline(always)]
+    fn eq(self, o: F4) -> Self::Mask {
+        (self.0.eq(o.0), self.1.eq(o.1))
+    }
+    #[inline(always)]
+    fn bits(m: Self::Mask) -> u32 {
+        m.0.bits() | m.1.bits() << 2
+    }
+    #[inline(always)]
+    fn select(m: Self::Mask, a: F4, b: F4) -> F4 {
+        F4(m.0.select(a.0, b.0), m.1.select(a.1, b.1))
+    }
+    #[inline(always)]
+    fn zero_or(m: Self::Mask, a: F4) -> F4 {
+        F4(m.0.zero_or(a.0), m.1.zero_or(a.1))
+    }
+}
+
+/// One 3-vector per lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Vl<L> {
+    pub x: L,
+    pub y: L,
+    pub z: L,
+}
+
+/// Two 3-vectors.
+pub(crate) type V2 = Vl<F2>;
 
 impl V2 {
     /// Lane 0 from `a`, lane 1 from `b`.
@@ -277,10 +476,13 @@ impl V2 {
     pub fn lane1(&self) -> [f64; 3] {
         [self.x.lane1(), self.y.lane1(), self.z.lane1()]
     }
+}
+
+impl<L: Copy + Add<Output = L> + Sub<Output = L> + Mul<Output = L>> Vl<L> {
     /// `self × o`, each component `a·b − c·d` as the scalar code writes it.
     #[inline(always)]
-    pub fn cross(&self, o: &V2) -> V2 {
-        V2 {
+    pub fn cross(&self, o: &Vl<L>) -> Vl<L> {
+        Vl {
             x: self.y * o.z - self.z * o.y,
             y: self.z * o.x - self.x * o.z,
             z: self.x * o.y - self.y * o.x,
@@ -288,12 +490,12 @@ impl V2 {
     }
     /// `(x·x' + y·y') + z·z'`.
     #[inline(always)]
-    pub fn dot(&self, o: &V2) -> F2 {
+    pub fn dot(&self, o: &Vl<L>) -> L {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
     #[inline(always)]
-    pub fn scale(&self, s: F2) -> V2 {
-        V2 {
+    pub fn scale(&self, s: L) -> Vl<L> {
+        Vl {
             x: self.x * s,
             y: self.y * s,
             z: self.z * s,
@@ -301,11 +503,11 @@ impl V2 {
     }
 }
 
-impl Add for V2 {
-    type Output = V2;
+impl<L: Add<Output = L>> Add for Vl<L> {
+    type Output = Vl<L>;
     #[inline(always)]
-    fn add(self, o: V2) -> V2 {
-        V2 {
+    fn add(self, o: Vl<L>) -> Vl<L> {
+        Vl {
             x: self.x + o.x,
             y: self.y + o.y,
             z: self.z + o.z,
@@ -313,11 +515,11 @@ impl Add for V2 {
     }
 }
 
-impl Sub for V2 {
-    type Output = V2;
+impl<L: Sub<Output = L>> Sub for Vl<L> {
+    type Output = Vl<L>;
     #[inline(always)]
-    fn sub(self, o: V2) -> V2 {
-        V2 {
+    fn sub(self, o: Vl<L>) -> Vl<L> {
+        Vl {
             x: self.x - o.x,
             y: self.y - o.y,
             z: self.z - o.z,
@@ -325,11 +527,11 @@ impl Sub for V2 {
     }
 }
 
-impl Neg for V2 {
-    type Output = V2;
+impl<L: Neg<Output = L>> Neg for Vl<L> {
+    type Output = Vl<L>;
     #[inline(always)]
-    fn neg(self) -> V2 {
-        V2 {
+    fn neg(self) -> Vl<L> {
+        Vl {
             x: -self.x,
             y: -self.y,
             z: -self.z,
@@ -368,5 +570,53 @@ mod tests {
         assert_eq!(a.eq(F2::new(1.5, 0.0)).bits(), 0b01);
         let m = F2::new(f64::NAN, 1.0).max_of_non_nan(F2::new(2.0, 0.5));
         assert_eq!((m.lane0(), m.lane1()), (2.0, 1.0));
+    }
+
+    /// Every operation of a four-lane type against the scalar operation, lane by lane.
+    #[inline(always)]
+    fn four_lanes_are_the_scalar_operations<L: Lanes<4>>() {
+        let a = [1.5, -2.25, 0.1, 7.0];
+        let b = [0.1, 3.0, 0.1, -0.5];
+        let (la, lb) = (L::from_array(a), L::from_array(b));
+        type Scalar = fn(f64, f64) -> f64;
+        let ops: [(L, Scalar); 5] = [
+            (la + lb, |x, y| x + y),
+            (la - lb, |x, y| x - y),
+            (la * lb, |x, y| x * y),
+            (la / lb, |x, y| x / y),
+            (-la, |x, _| -x),
+        ];
+        for (lanes, scalar) in ops {
+            for (k, v) in lanes.to_array().iter().enumerate() {
+                assert_eq!(v.to_bits(), scalar(a[k], b[k]).to_bits());
+            }
+        }
+        for (k, v) in lb.sqrt().to_array().iter().enumerate() {
+            assert_eq!(v.to_bits(), b[k].sqrt().to_bits());
+        }
+        assert_eq!(L::bits(la.gt(lb)), 0b1001);
+        assert_eq!(L::bits(la.lt(lb)), 0b0010);
+        assert_eq!(L::bits(la.eq(lb)), 0b0100);
+        let s = L::select(la.gt(lb), L::splat(7.0), L::splat(9.0)).to_array();
+        assert_eq!(s, [7.0, 9.0, 9.0, 7.0]);
+        let z = L::zero_or(la.gt(lb), la).to_array();
+        assert_eq!(
+            z.map(f64::to_bits),
+            [0.0, -2.25, 0.1, 0.0].map(f64::to_bits)
+        );
+    }
+
+    #[test]
+    fn four_lanes_are_the_scalar_operations_on_both_types() {
+        four_lanes_are_the_scalar_operations::<F4>();
+        #[cfg(target_arch = "x86_64")]
+        if has_avx() {
+            #[target_feature(enable = "avx")]
+            fn avx() {
+                four_lanes_are_the_scalar_operations::<F4Avx>();
+            }
+            // SAFETY: the CPU has AVX
+            unsafe { avx() };
+        }
     }
 }

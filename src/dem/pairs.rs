@@ -1,5 +1,5 @@
 //! The sphere–sphere pairs of the Verlet list, the state of their contacts, and one step of
-//! `Ig2_Sphere_Sphere_ScGeom` + `Law2_ScGeom_FrictPhys_CundallStrack` over all of them, two
+//! `Ig2_Sphere_Sphere_ScGeom` + `Law2_ScGeom_FrictPhys_CundallStrack` over all of them, four
 //! contacts at a time.
 //!
 //! Storage: the pairs sorted by `(i, j)`, `i < j` (internal sphere indices), cut in runs of
@@ -18,9 +18,12 @@
 //!    `Ip2_FrictMat_FrictMat_FrictPhys`, a zero shear force and a zero stored normal (which
 //!    makes the shear rotation of their first step vanish, as Yade skips it), and join the
 //!    contact list, kept in pair order;
-//! 2. the contact law runs on the listed pairs two at a time ([`F2`] lanes), with exactly the
-//!    arithmetic of [`sphere_sphere_step`](super::contact::sphere_sphere_step), which a test
-//!    holds it to bit for bit;
+//! 2. the contact law runs on the listed pairs four at a time: in one AVX register where the CPU
+//!    has AVX (checked at run time; the code is compiled for it in a `target_feature` function),
+//!    else in two SSE2 registers side by side ([`F4Avx`], [`F4`]), with exactly the arithmetic of
+//!    [`sphere_sphere_step`](super::contact::sphere_sphere_step), which a test holds both to bit
+//!    for bit. Four lanes keep two long-latency chains (the square roots and divisions) in
+//!    flight where two kept one;
 //! 3. the forces reach the bodies. Serial path: each contact's force is added to its two
 //!    bodies, in pair order. Parallel path: the runs are grouped in a few tasks of consecutive
 //!    runs; a body all of whose pairs lie in one task is that task's, which adds the forces to
@@ -32,7 +35,9 @@
 //! This module knows nothing of walls, permanent forces, the integrator or the time step.
 
 use super::contact::ContactState;
-use super::lanes::{prefetch, F2, V2};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::F4Avx;
+use super::lanes::{has_avx, prefetch, Lanes, Vl, F4};
 use super::material::{contact_physics, ContactPhysics, FrictMat};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -51,6 +56,8 @@ const MAX_TASKS: usize = 8;
 /// contact law prefetches the data of the spheres `j` a few contacts ahead (the spheres `i`
 /// come in order, which the hardware prefetcher follows).
 const PREFETCH_MIN_BODIES: usize = 8192;
+/// How many contacts ahead the contact law prefetches sphere data (see [`PREFETCH_MIN_BODIES`]).
+const PREFETCH_AHEAD: usize = 7;
 /// Shared bodies per task of the parallel gather.
 const BODIES_PER_TASK: usize = 256;
 
@@ -125,51 +132,59 @@ impl<'a> Bodies<'a> {
     }
 }
 
-/// Lane 0 from `a[i0]`, lane 1 from `a[i1]`.
+/// Lane k from `a[idx[k]]`.
 ///
 /// # Safety
-/// `i0` and `i1` must be in bounds.
+/// Every index must be in bounds.
 #[inline(always)]
-unsafe fn gather(a: &[V3], i0: usize, i1: usize) -> V2 {
-    let (p, q) = (a.get_unchecked(i0), a.get_unchecked(i1));
-    V2 {
-        x: F2::new(p.x, q.x),
-        y: F2::new(p.y, q.y),
-        z: F2::new(p.z, q.z),
+unsafe fn gather<L: Lanes<N>, const N: usize>(a: &[V3], idx: [usize; N]) -> Vl<L> {
+    let p = idx.map(|i| a.get_unchecked(i));
+    Vl {
+        x: L::from_array(p.map(|v| v.x)),
+        y: L::from_array(p.map(|v| v.y)),
+        z: L::from_array(p.map(|v| v.z)),
     }
 }
 
-/// Forces of two contacts, one per lane.
-struct LaneForces {
+/// Forces of `N` contacts, one per lane.
+struct LaneForces<L> {
     /// Force on sphere i.
-    force: V2,
-    torque_i: V2,
-    torque_j: V2,
+    force: Vl<L>,
+    torque_i: Vl<L>,
+    torque_j: Vl<L>,
     /// Bit k set: the contact of lane k has opened (`un < 0`) and is erased.
     erased: u32,
 }
 
-impl LaneForces {
+/// Per lane, the 3-vector of `v`.
+#[inline(always)]
+fn unpack<L: Lanes<N>, const N: usize>(v: &Vl<L>) -> [[f64; 3]; N] {
+    let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());
+    std::array::from_fn(|k| [x[k], y[k], z[k]])
+}
+
+impl<L> LaneForces<L> {
     #[inline(always)]
-    fn lane(&self, k: usize) -> PairForce {
-        if k == 0 {
-            PairForce {
-                force: self.force.lane0(),
-                torque_i: self.torque_i.lane0(),
-                torque_j: self.torque_j.lane0(),
-            }
-        } else {
-            PairForce {
-                force: self.force.lane1(),
-                torque_i: self.torque_i.lane1(),
-                torque_j: self.torque_j.lane1(),
-            }
-        }
+    fn lanes<const N: usize>(&self) -> [PairForce; N]
+    where
+        L: Lanes<N>,
+    {
+        let (f, ti, tj) = (
+            unpack(&self.force),
+            unpack(&self.torque_i),
+            unpack(&self.torque_j),
+        );
+        std::array::from_fn(|k| PairForce {
+            force: f[k],
+            torque_i: ti[k],
+            torque_j: tj[k],
+        })
     }
 }
 
-/// The contact law on contacts `ka` and `kb` of `contacts` (equal for a lone last contact).
-/// Updates their states (an opened contact's is left for the caller) and returns their forces.
+/// The contact law on contacts `ks` of `contacts` (a contact may come more than once: the
+/// lanes past the end of a run repeat its last contact). Updates their states (an opened
+/// contact's is left for the caller) and returns their forces.
 ///
 /// Per lane this is [`sphere_sphere_step`](super::contact::sphere_sphere_step) operation for
 /// operation (so the same bits): the ratcheting-free relative velocity, the shear force rotated with the contact
@@ -177,90 +192,90 @@ impl LaneForces {
 /// cap `|Fs| ≤ |Fn| tan φ`, and the torques `(r − un/2) n × F`.
 ///
 /// # Safety
-/// `ka` and `kb` must be below `contacts.len()`, and every sphere index of the contacts below
-/// `b.len()`.
+/// Every index of `ks` must be below `contacts.len()`, and every sphere index of the contacts
+/// below `b.len()`.
 #[inline(always)]
-unsafe fn contact_lanes(
+unsafe fn contact_lanes<L: Lanes<N>, const N: usize>(
     contacts: &mut [Contact],
     b: &Bodies,
-    ka: usize,
-    kb: usize,
+    ks: [usize; N],
     dt: f64,
-) -> LaneForces {
-    let (ca, cb) = (contacts.get_unchecked(ka), contacts.get_unchecked(kb));
-    let (i0, j0, i1, j1) = (ca.i as usize, ca.j as usize, cb.i as usize, cb.j as usize);
-    let (kn, ks, tan_phi, o, mut shear) = {
-        let (sa, sb) = (&ca.state, &cb.state);
-        (
-            F2::new(sa.phys.kn, sb.phys.kn),
-            F2::new(sa.phys.ks, sb.phys.ks),
-            F2::new(sa.phys.tan_phi, sb.phys.tan_phi),
-            V2::new(&sa.normal, &sb.normal),
-            V2::new(&sa.shear, &sb.shear),
-        )
+) -> LaneForces<L> {
+    let c = ks.map(|k| contacts.get_unchecked(k));
+    let (ii, jj) = (c.map(|c| c.i as usize), c.map(|c| c.j as usize));
+    let s = c.map(|c| &c.state);
+    let kn = L::from_array(s.map(|s| s.phys.kn));
+    let ks_ = L::from_array(s.map(|s| s.phys.ks));
+    let tan_phi = L::from_array(s.map(|s| s.phys.tan_phi));
+    let o = Vl {
+        x: L::from_array(s.map(|s| s.normal[0])),
+        y: L::from_array(s.map(|s| s.normal[1])),
+        z: L::from_array(s.map(|s| s.normal[2])),
     };
-    let x1 = gather(b.pos, i0, i1);
-    let x2 = gather(b.pos, j0, j1);
-    let r1 = F2::new(*b.radius.get_unchecked(i0), *b.radius.get_unchecked(i1));
-    let r2 = F2::new(*b.radius.get_unchecked(j0), *b.radius.get_unchecked(j1));
+    let mut shear = Vl {
+        x: L::from_array(s.map(|s| s.shear[0])),
+        y: L::from_array(s.map(|s| s.shear[1])),
+        z: L::from_array(s.map(|s| s.shear[2])),
+    };
+    let x1: Vl<L> = gather(b.pos, ii);
+    let x2: Vl<L> = gather(b.pos, jj);
+    let r1 = L::from_array(ii.map(|i| *b.radius.get_unchecked(i)));
+    let r2 = L::from_array(jj.map(|j| *b.radius.get_unchecked(j)));
     let branch = x2 - x1;
     let dist = branch.dot(&branch).sqrt();
-    let inv = F2::splat(1.0) / dist;
+    let inv = L::splat(1.0) / dist;
     let n = branch.scale(inv);
     let pen = r1 + r2 - dist;
     let fn_mag = kn * pen;
     let normal_force = n.scale(fn_mag);
     // the stored shear force, rotated with the contact plane: Fs −= Fs × (o × n), then
     // Fs −= Fs × (½ dt (o·(ω1 + ω2)) o), o the normal of the last step
-    let w1 = gather(b.ang_vel, i0, i1);
-    let w2 = gather(b.ang_vel, j0, j1);
+    let w1: Vl<L> = gather(b.ang_vel, ii);
+    let w2: Vl<L> = gather(b.ang_vel, jj);
     let orthonormal = o.cross(&n);
-    let angle = F2::splat(dt * 0.5) * o.dot(&(w1 + w2));
+    let angle = L::splat(dt * 0.5) * o.dot(&(w1 + w2));
     let twist = o.scale(angle);
     shear = shear - shear.cross(&orthonormal);
     shear = shear - shear.cross(&twist);
     // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n), written
     // α (v2 − v1) + n × (r1 ω1 + r2 ω2), tangential
     let alpha = (r1 + r2) * inv;
-    let v1 = gather(b.vel, i0, i1);
-    let v2 = gather(b.vel, j0, j1);
+    let v1: Vl<L> = gather(b.vel, ii);
+    let v2: Vl<L> = gather(b.vel, jj);
     let mut rel = (v2 - v1).scale(alpha) + n.cross(&(w1.scale(r1) + w2.scale(r2)));
     rel = rel - n.scale(n.dot(&rel));
-    shear = shear - rel.scale(F2::splat(dt) * ks);
+    shear = shear - rel.scale(L::splat(dt) * ks_);
     // Coulomb: |Fs| ≤ |Fn| tan φ, |Fn| = kn un (a zero friction angle zeroes the shear force
     // outright)
     let max_fs = (fn_mag * fn_mag) * (tan_phi * tan_phi);
     let fs2 = shear.dot(&shear);
     let slip = fs2.gt(max_fs);
     // every lane scaled, by exactly 1 where it does not slip: no branch to mispredict
-    let k = slip.select((max_fs / fs2).sqrt(), F2::splat(1.0));
+    let k = L::select(slip, (max_fs / fs2).sqrt(), L::splat(1.0));
     shear = shear.scale(k);
-    let frictionless = tan_phi.eq(F2::splat(0.0));
-    if frictionless.bits() != 0 {
-        shear = V2 {
-            x: frictionless.zero_or(shear.x),
-            y: frictionless.zero_or(shear.y),
-            z: frictionless.zero_or(shear.z),
+    let frictionless = tan_phi.eq(L::splat(0.0));
+    if L::bits(frictionless) != 0 {
+        shear = Vl {
+            x: L::zero_or(frictionless, shear.x),
+            y: L::zero_or(frictionless, shear.y),
+            z: L::zero_or(frictionless, shear.z),
         };
     }
-    let (n0, n1) = (n.lane0(), n.lane1());
-    let (s0, s1) = (shear.lane0(), shear.lane1());
-    let sa = &mut contacts.get_unchecked_mut(ka).state;
-    sa.normal = n0;
-    sa.penetration = pen.lane0();
-    sa.shear = s0;
-    let sb = &mut contacts.get_unchecked_mut(kb).state;
-    sb.normal = n1;
-    sb.penetration = pen.lane1();
-    sb.shear = s1;
+    let (nl, sl, pl) = (unpack(&n), unpack(&shear), pen.to_array());
+    for lane in 0..N {
+        let st = &mut contacts.get_unchecked_mut(ks[lane]).state;
+        st.normal = nl[lane];
+        st.penetration = pl[lane];
+        st.shear = sl[lane];
+    }
     let force = -normal_force - shear;
     let nxf = n.cross(&force);
-    let half = F2::splat(0.5);
+    let half = L::splat(0.5);
     LaneForces {
         force,
         torque_i: nxf.scale(r1 - half * pen),
         torque_j: nxf.scale(r2 - half * pen),
-        erased: pen.lt(F2::splat(0.0)).bits(),
+        erased: L::bits(pen.lt(L::splat(0.0))),
     }
 }
 
@@ -430,44 +445,148 @@ impl PairRun {
         self.died.clear();
     }
 
-    /// The contact law on the run's contacts, two at a time; `sink(contact, force)` receives
-    /// each force in pair order, or `None` for a contact that opened (then listed for
-    /// [`PairRun::retire`]). `PREFETCH`: see [`PREFETCH_MIN_BODIES`].
+    /// The contact law on the run's contacts, four at a time (AVX lanes where `avx`);
+    /// `sink(contact, force)` receives each force in pair order, or `None` for a contact that
+    /// opened (then listed for [`PairRun::retire`]). `prefetch`: see [`PREFETCH_MIN_BODIES`].
+    /// The lane type changes the speed only, never the bits.
     ///
     /// # Safety
-    /// Every sphere index of the contacts must be below `b.len()`.
+    /// Every sphere index of the contacts must be below `b.len()`; `avx` only where the CPU
+    /// has AVX.
     #[inline(always)]
-    unsafe fn law<const PREFETCH: bool>(
+    unsafe fn law(&mut self, avx: bool, prefetch: bool, b: &Bodies, dt: f64, sink: &mut impl Sink) {
+        #[cfg(target_arch = "x86_64")]
+        if avx {
+            return if prefetch {
+                self.law_avx::<true>(b, dt, sink)
+            } else {
+                self.law_avx::<false>(b, dt, sink)
+            };
+        }
+        let _ = avx;
+        if prefetch {
+            self.law_lanes::<F4, true>(b, dt, sink)
+        } else {
+            self.law_lanes::<F4, false>(b, dt, sink)
+        }
+    }
+
+    /// [`PairRun::law_lanes`] compiled with AVX, on AVX lanes.
+    ///
+    /// # Safety
+    /// As [`PairRun::law`]; the CPU must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn law_avx<const PREFETCH: bool>(&mut self, b: &Bodies, dt: f64, sink: &mut impl Sink) {
+        self.law_lanes::<F4Avx, PREFETCH>(b, dt, sink)
+    }
+
+    /// The contact law on lanes `L`, four contacts at a time.
+    ///
+    /// # Safety
+    /// As [`PairRun::law`].
+    #[inline(always)]
+    unsafe fn law_lanes<L: Lanes<4>, const PREFETCH: bool>(
         &mut self,
         b: &Bodies,
         dt: f64,
-        mut sink: impl FnMut(&Contact, Option<PairForce>),
+        sink: &mut impl Sink,
     ) {
+        const N: usize = 4;
         let count = self.contacts.len();
         let mut k = 0;
         while k < count {
-            let last = k + 1 == count;
-            let kb = if last { k } else { k + 1 };
-            if PREFETCH && k + 8 < count {
-                for q in [k + 7, k + 8] {
-                    let j = self.contacts.get_unchecked(q).j as usize;
-                    prefetch(b.pos.as_ptr().add(j));
-                    prefetch(b.vel.as_ptr().add(j));
-                    prefetch(b.ang_vel.as_ptr().add(j));
-                    prefetch(b.radius.as_ptr().add(j));
+            let ks: [usize; N] = std::array::from_fn(|l| (k + l).min(count - 1));
+            if PREFETCH {
+                for l in 0..N {
+                    let q = k + PREFETCH_AHEAD + l;
+                    if q < count {
+                        let j = self.contacts.get_unchecked(q).j as usize;
+                        prefetch(b.pos.as_ptr().add(j));
+                        prefetch(b.vel.as_ptr().add(j));
+                        prefetch(b.ang_vel.as_ptr().add(j));
+                        prefetch(b.radius.as_ptr().add(j));
+                    }
                 }
             }
-            let lanes = contact_lanes(&mut self.contacts, b, k, kb, dt);
-            for lane in 0..2 - last as usize {
+            let lanes = contact_lanes::<L, N>(&mut self.contacts, b, ks, dt);
+            let forces: [PairForce; N] = lanes.lanes();
+            for (lane, f) in forces.iter().enumerate().take((count - k).min(N)) {
                 let c = self.contacts.get_unchecked(k + lane);
                 if lanes.erased & (1 << lane) != 0 {
                     self.died.push((k + lane) as u32);
-                    sink(c, None);
+                    sink.put(c, None);
                 } else {
-                    sink(c, Some(lanes.lane(lane)));
+                    sink.put(c, Some(*f));
                 }
             }
-            k += 2;
+            k += N;
+        }
+    }
+}
+
+/// Where the contact law's forces go: `put(contact, force)` for each contact in pair order,
+/// `None` for a contact that opened.
+trait Sink {
+    fn put(&mut self, c: &Contact, f: Option<PairForce>);
+}
+
+/// Serial path: each force added to its two bodies.
+struct SerialSink<'a> {
+    force: &'a mut [V3],
+    torque: &'a mut [V3],
+}
+
+impl Sink for SerialSink<'_> {
+    #[inline(always)]
+    fn put(&mut self, c: &Contact, f: Option<PairForce>) {
+        if let Some(f) = f {
+            let (i, j) = (c.i as usize, c.j as usize);
+            // SAFETY: every key is below n_bodies (checked in rebuild) = force.len()
+            unsafe {
+                *self.force.get_unchecked_mut(i) += V3::from(f.force);
+                *self.torque.get_unchecked_mut(i) += V3::from(f.torque_i);
+                *self.force.get_unchecked_mut(j) -= V3::from(f.force);
+                *self.torque.get_unchecked_mut(j) += V3::from(f.torque_j);
+            }
+        }
+    }
+}
+
+/// Parallel path, one task: the forces on the bodies the task owns are added to them, those
+/// of the contacts with a shared body stored in their slot of `out`.
+struct TaskSink<'a> {
+    force: Shared<V3>,
+    torque: Shared<V3>,
+    out: Shared<PairForce>,
+    shared_flag: &'a [bool],
+}
+
+impl Sink for TaskSink<'_> {
+    #[inline(always)]
+    fn put(&mut self, c: &Contact, f: Option<PairForce>) {
+        let f = f.unwrap_or_default();
+        let (i, j) = (c.i as usize, c.j as usize);
+        // SAFETY: see step_parallel: the task alone writes the bodies it owns and the slots of
+        // its contacts; every key is below force.len(), every slot below out.len()
+        unsafe {
+            let (own_i, own_j) = if c.slot == NO_SLOT {
+                (true, true)
+            } else {
+                *self.out.0.add(c.slot as usize) = f;
+                (
+                    !*self.shared_flag.get_unchecked(i),
+                    !*self.shared_flag.get_unchecked(j),
+                )
+            };
+            if own_i {
+                *self.force.0.add(i) += V3::from(f.force);
+                *self.torque.0.add(i) += V3::from(f.torque_i);
+            }
+            if own_j {
+                *self.force.0.add(j) -= V3::from(f.force);
+                *self.torque.0.add(j) += V3::from(f.torque_j);
+            }
         }
     }
 }
@@ -531,6 +650,8 @@ pub(crate) struct SpherePairs {
     /// Pairs per run and per task (0: [`PAIRS_PER_RUN`], [`PAIRS_PER_TASK`]); tests make them
     /// small.
     sizes: (usize, usize),
+    /// Never use AVX lanes (tests compare the two lane types).
+    no_avx: bool,
 }
 
 impl SpherePairs {
@@ -695,6 +816,10 @@ impl SpherePairs {
         self.keys.len()
     }
 
+    fn avx(&self) -> bool {
+        !self.no_avx && has_avx()
+    }
+
     fn all(&self) -> impl Iterator<Item = &Contact> + '_ {
         self.runs.iter().flat_map(|r| r.contacts.iter())
     }
@@ -770,28 +895,14 @@ impl SpherePairs {
         self.out_valid = false;
         let (keys, slot_of) = (&self.keys, &self.slot_of);
         let prefetch = b.len() >= PREFETCH_MIN_BODIES;
+        let avx = self.avx();
+        let mut sink = SerialSink { force, torque };
         for run in &mut self.runs {
-            let sink = |c: &Contact, f: Option<PairForce>| {
-                if let Some(f) = f {
-                    let (i, j) = (c.i as usize, c.j as usize);
-                    // SAFETY: every key is below n_bodies (checked in rebuild) = force.len()
-                    unsafe {
-                        *force.get_unchecked_mut(i) += V3::from(f.force);
-                        *torque.get_unchecked_mut(i) += V3::from(f.torque_i);
-                        *force.get_unchecked_mut(j) -= V3::from(f.force);
-                        *torque.get_unchecked_mut(j) += V3::from(f.torque_j);
-                    }
-                }
-            };
             // SAFETY: every key is below n_bodies (checked in rebuild) = b.len(), and the runs
             // hold pairs of the list
             unsafe {
                 run.wake(keys, slot_of, b, material, motion);
-                if prefetch {
-                    run.law::<true>(b, dt, sink);
-                } else {
-                    run.law::<false>(b, dt, sink);
-                }
+                run.law(avx, prefetch, b, dt, &mut sink);
             }
             run.retire(motion);
         }
@@ -815,6 +926,7 @@ impl SpherePairs {
             self.out.iter_mut().for_each(|f| *f = PairForce::default());
             self.out_valid = true;
         }
+        let avx = self.avx();
         let (keys, slot_of) = (&self.keys, &self.slot_of);
         let (fp, tp) = (Shared(force.as_mut_ptr()), Shared(torque.as_mut_ptr()));
         let out = Shared(self.out.as_mut_ptr());
@@ -840,24 +952,13 @@ impl SpherePairs {
                 }
                 for run in runs {
                     run.wake(keys, slot_of, b, material, motion);
-                    run.law::<true>(b, dt, |c, f| {
-                        let f = f.unwrap_or_default();
-                        let (i, j) = (c.i as usize, c.j as usize);
-                        let (own_i, own_j) = if c.slot == NO_SLOT {
-                            (true, true)
-                        } else {
-                            *out.0.add(c.slot as usize) = f;
-                            (!shared_flag[i], !shared_flag[j])
-                        };
-                        if own_i {
-                            *fp.0.add(i) += V3::from(f.force);
-                            *tp.0.add(i) += V3::from(f.torque_i);
-                        }
-                        if own_j {
-                            *fp.0.add(j) -= V3::from(f.force);
-                            *tp.0.add(j) += V3::from(f.torque_j);
-                        }
-                    });
+                    let mut sink = TaskSink {
+                        force: fp,
+                        torque: tp,
+                        out,
+                        shared_flag,
+                    };
+                    run.law(avx, true, b, dt, &mut sink);
                     run.retire(motion);
                 }
             }
@@ -960,12 +1061,22 @@ mod tests {
 
     #[test]
     fn lanes_match_the_scalar_kernel_bit_for_bit_on_both_paths() {
+        // the AVX lanes where the CPU has them, then the portable lanes
+        for no_avx in [false, true] {
+            lanes_match_the_scalar_kernel(no_avx);
+        }
+    }
+
+    fn lanes_match_the_scalar_kernel(no_avx: bool) {
         let (pos, radius, vel, ang_vel, keys) = scene(7, 12);
         let n = pos.len();
         let material = FrictMat::default();
         let dt = 1e-3;
         let b = Bodies::new(&pos, &radius, &vel, &ang_vel);
-        let mut pairs = small_runs();
+        let mut pairs = SpherePairs {
+            no_avx,
+            ..small_runs()
+        };
         pairs.rebuild(keys.clone(), &pos, &radius, 0.0);
         assert!(pairs.tasks.len() > 1 && pairs.runs.len() > pairs.tasks.len());
         assert!(!pairs.shared.is_empty());
@@ -977,6 +1088,9 @@ mod tests {
             for c in &mut run.contacts {
                 let s = V3::new(1.0, -2.0, 0.5) * (c.pair as f64 % 7.0) * 20.0;
                 c.state.shear = [s.x, s.y, s.z];
+                if c.pair % 11 == 0 {
+                    c.state.phys.tan_phi = 0.0; // the frictionless lanes
+                }
             }
         }
         // reference: the scalar kernel on a copy of the states
