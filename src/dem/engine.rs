@@ -739,7 +739,8 @@ impl Dem {
         let bodies = Bodies::new(&self.pos, &self.radius, &self.vel, &self.ang_vel);
         let (force, torque) = (&mut self.force, &mut self.torque);
         let (material, motion) = (&self.sphere_material, self.motion);
-        if self.pos.len() >= self.params.parallel_min_spheres {
+        let parallel = self.pos.len() >= self.params.parallel_min_spheres;
+        if parallel {
             self.pairs
                 .step_parallel(&bodies, dt, material, motion, force, torque);
         } else {
@@ -786,9 +787,27 @@ impl Dem {
             }
         }
         if self.perm_any {
-            for b in 0..force.len() {
-                force[b] += self.perm_force[b];
-                torque[b] += self.perm_torque[b];
+            let add = |(f, t): (&mut [V3], &mut [V3]), (pf, pt): (&[V3], &[V3])| {
+                for (f, pf) in f.iter_mut().zip(pf) {
+                    *f += pf;
+                }
+                for (t, pt) in t.iter_mut().zip(pt) {
+                    *t += pt;
+                }
+            };
+            const RUN: usize = 4096;
+            if parallel {
+                force
+                    .par_chunks_mut(RUN)
+                    .zip(torque.par_chunks_mut(RUN))
+                    .zip(
+                        self.perm_force
+                            .par_chunks(RUN)
+                            .zip(self.perm_torque.par_chunks(RUN)),
+                    )
+                    .for_each(|(a, b)| add(a, b));
+            } else {
+                add((force, torque), (&self.perm_force, &self.perm_torque));
             }
         }
         for (w, f) in self.walls.iter_mut().zip(wall_force) {

@@ -264,7 +264,12 @@ pub(crate) trait Lanes<const N: usize>:
     + Neg<Output = Self>
 {
     type Mask: Copy;
-    fn from_array(a: [f64; N]) -> Self;
+    /// Lane k is `f(k)` (no array in between: each value goes into its lane).
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    #[cfg(test)]
+    fn from_array(a: [f64; N]) -> Self {
+        Self::from_fn(|k| a[k])
+    }
     fn to_array(self) -> [f64; N];
     fn splat(a: f64) -> Self;
     fn sqrt(self) -> Self;
@@ -316,8 +321,9 @@ mod avx4 {
     impl Lanes<4> for F4Avx {
         type Mask = __m256d;
         #[inline(always)]
-        fn from_array(a: [f64; 4]) -> F4Avx {
-            F4Avx(unsafe { _mm256_set_pd(a[3], a[2], a[1], a[0]) })
+        fn from_fn(mut f: impl FnMut(usize) -> f64) -> F4Avx {
+            let (a, b, c, d) = (f(0), f(1), f(2), f(3));
+            F4Avx(unsafe { _mm256_set_pd(d, c, b, a) })
         }
         #[inline(always)]
         fn to_array(self) -> [f64; 4] {
@@ -401,8 +407,9 @@ impl Neg for F4 {
 impl Lanes<4> for F4 {
     type Mask = (Mask2, Mask2);
     #[inline(always)]
-    fn from_array(a: [f64; 4]) -> F4 {
-        F4(F2::new(a[0], a[1]), F2::new(a[2], a[3]))
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> F4 {
+        let (a, b, c, d) = (f(0), f(1), f(2), f(3));
+        F4(F2::new(a, b), F2::new(c, d))
     }
     #[inline(always)]
     fn to_array(self) -> [f64; 4] {

@@ -138,11 +138,11 @@ impl<'a> Bodies<'a> {
 /// Every index must be in bounds.
 #[inline(always)]
 unsafe fn gather<L: Lanes<N>, const N: usize>(a: &[V3], idx: [usize; N]) -> Vl<L> {
-    let p = idx.map(|i| a.get_unchecked(i));
+    let p = |k: usize| a.get_unchecked(idx[k]);
     Vl {
-        x: L::from_array(p.map(|v| v.x)),
-        y: L::from_array(p.map(|v| v.y)),
-        z: L::from_array(p.map(|v| v.z)),
+        x: L::from_fn(|k| p(k).x),
+        y: L::from_fn(|k| p(k).y),
+        z: L::from_fn(|k| p(k).z),
     }
 }
 
@@ -201,26 +201,28 @@ unsafe fn contact_lanes<L: Lanes<N>, const N: usize>(
     ks: [usize; N],
     dt: f64,
 ) -> LaneForces<L> {
-    let c = ks.map(|k| contacts.get_unchecked(k));
-    let (ii, jj) = (c.map(|c| c.i as usize), c.map(|c| c.j as usize));
-    let s = c.map(|c| &c.state);
-    let kn = L::from_array(s.map(|s| s.phys.kn));
-    let ks_ = L::from_array(s.map(|s| s.phys.ks));
-    let tan_phi = L::from_array(s.map(|s| s.phys.tan_phi));
+    let (ii, jj) = (
+        ks.map(|k| contacts.get_unchecked(k).i as usize),
+        ks.map(|k| contacts.get_unchecked(k).j as usize),
+    );
+    let s = |l: usize| &contacts.get_unchecked(ks[l]).state;
+    let kn = L::from_fn(|l| s(l).phys.kn);
+    let ks_ = L::from_fn(|l| s(l).phys.ks);
+    let tan_phi = L::from_fn(|l| s(l).phys.tan_phi);
     let o = Vl {
-        x: L::from_array(s.map(|s| s.normal[0])),
-        y: L::from_array(s.map(|s| s.normal[1])),
-        z: L::from_array(s.map(|s| s.normal[2])),
+        x: L::from_fn(|l| s(l).normal[0]),
+        y: L::from_fn(|l| s(l).normal[1]),
+        z: L::from_fn(|l| s(l).normal[2]),
     };
     let mut shear = Vl {
-        x: L::from_array(s.map(|s| s.shear[0])),
-        y: L::from_array(s.map(|s| s.shear[1])),
-        z: L::from_array(s.map(|s| s.shear[2])),
+        x: L::from_fn(|l| s(l).shear[0]),
+        y: L::from_fn(|l| s(l).shear[1]),
+        z: L::from_fn(|l| s(l).shear[2]),
     };
     let x1: Vl<L> = gather(b.pos, ii);
     let x2: Vl<L> = gather(b.pos, jj);
-    let r1 = L::from_array(ii.map(|i| *b.radius.get_unchecked(i)));
-    let r2 = L::from_array(jj.map(|j| *b.radius.get_unchecked(j)));
+    let r1 = L::from_fn(|l| *b.radius.get_unchecked(ii[l]));
+    let r2 = L::from_fn(|l| *b.radius.get_unchecked(jj[l]));
     let branch = x2 - x1;
     let dist = branch.dot(&branch).sqrt();
     let inv = L::splat(1.0) / dist;
