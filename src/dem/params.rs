@@ -25,8 +25,9 @@ pub struct DemParams {
     /// Use rayon for forces and integration from this many spheres up. The parallel path
     /// adds every body's contact forces in the same order as the serial path, so both give
     /// the same bits on any number of threads and the threshold only changes the speed. On
-    /// the 2-core machines of this project thread wake-ups cost more than they save on a
-    /// sub-millisecond step (5k spheres).
+    /// the 2-core machines of this project (2026-12-17, four-lane contact law): 1k spheres
+    /// 0.061 ms serial vs 0.064 ms on 2 threads (wake-ups cost what they save), 5k 0.332 ms
+    /// vs 0.229 ms.
     pub parallel_min_spheres: usize,
 }
 
@@ -40,7 +41,7 @@ impl Default for DemParams {
             max_dt: f64::INFINITY,
             fixed_dt: None,
             skin_factor: 0.5,
-            parallel_min_spheres: 20_000,
+            parallel_min_spheres: 3_000,
         }
     }
 }
