@@ -127,8 +127,6 @@ pub struct Dem {
     // sphere–wall pairs, sorted by (sphere, wall)
     wall_keys: Vec<(u32, u8)>,
     wall_state: Vec<ContactState>,
-    /// Scratch: what each wall contact does to its sphere at this step.
-    wall_effects: Vec<WallEffect>,
     // Verlet bookkeeping
     skin: f64,
     ref_pos: Vec<V3>,
@@ -262,7 +260,6 @@ impl Dem {
             pairs: SpherePairs::default(),
             wall_keys: Vec::new(),
             wall_state: Vec::new(),
-            wall_effects: Vec::new(),
             skin: 0.0,
             ref_pos: Vec::new(),
             ref_radius: Vec::new(),
@@ -743,39 +740,50 @@ impl Dem {
         let (force, torque) = (&mut self.force, &mut self.torque);
         let (material, motion) = (&self.sphere_material, self.motion);
         let parallel = self.pos.len() >= self.params.parallel_min_spheres;
-        let walls = WallContacts {
-            keys: &self.wall_keys,
-            walls: &self.walls,
-            sphere: self.sphere_material,
-            wall: self.wall_material,
-            dt,
-        };
-        let (state, effects) = (&mut self.wall_state, &mut self.wall_effects);
-        let wall_force = if parallel {
-            // the wall contacts (one thread) beside the sphere contacts (the others)
-            let pairs = &mut self.pairs;
-            rayon::join(
-                || pairs.step_parallel(&bodies, dt, material, motion, force, torque),
-                || walls.step(&bodies, state, effects),
-            )
-            .1
+        if parallel {
+            self.pairs
+                .step_parallel(&bodies, dt, material, motion, force, torque);
         } else {
             force.iter_mut().for_each(|f| *f = V3::zeros());
             torque.iter_mut().for_each(|t| *t = V3::zeros());
             self.pairs
                 .step_serial(&bodies, dt, material, motion, force, torque);
-            walls.step(&bodies, state, effects)
-        };
-        // the wall contacts' forces after the sphere contacts', in (sphere, wall) order
-        for (key, effect) in self.wall_keys.iter().zip(effects.iter()) {
+        }
+        let (pos, vel, ang_vel, radius) = (&self.pos, &self.vel, &self.ang_vel, &self.radius);
+        let (ms, mw) = (self.sphere_material, self.wall_material);
+        let mut wall_force = [V3::zeros(); 6];
+        let new_wall_frictionless = ms.friction_angle.min(mw.friction_angle) == 0.0;
+        for (key, state) in self.wall_keys.iter().zip(self.wall_state.iter_mut()) {
             let i = key.0 as usize;
-            match *effect {
-                WallEffect::None => {}
-                WallEffect::Axis(axis, f) => force[i][axis] -= f,
-                WallEffect::Full(f, t) => {
-                    force[i] -= f;
-                    torque[i] += t;
+            let plane = &self.walls[key.1 as usize].plane;
+            let new_phys = || contact_physics(&mw, radius[i], &ms, radius[i]);
+            let frictionless = if state.active {
+                state.phys.tan_phi == 0.0
+            } else {
+                new_wall_frictionless
+            };
+            if frictionless {
+                // Yade's frictionless walls: force along the wall's axis only, no torque
+                if let Some(f) =
+                    wall_sphere_frictionless_step(state, plane, &pos[i], radius[i], new_phys)
+                {
+                    force[i][plane.axis] -= f;
+                    wall_force[key.1 as usize][plane.axis] += f;
                 }
+                continue;
+            }
+            let k = Kinematics {
+                vel: vel[i],
+                ang_vel: ang_vel[i],
+            };
+            let Some(g) = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt, true)
+            else {
+                continue;
+            };
+            if let Some(c) = cundall_strack(state, &g, new_phys) {
+                force[i] -= c.force;
+                torque[i] += c.torque2;
+                wall_force[key.1 as usize] += c.force;
             }
         }
         if self.perm_any {
@@ -1000,76 +1008,6 @@ impl Dem {
         if 2.0 * max_move >= self.skin || max_move + wall_move >= self.skin {
             self.needs_rebuild = true;
         }
-    }
-}
-
-/// What one sphere–wall contact does to its sphere at a step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum WallEffect {
-    None,
-    /// A frictionless wall: `force[axis] −= f` (Yade's frictionless walls push along their
-    /// axis only, with no torque).
-    Axis(usize, f64),
-    /// `force −= f`, `torque += t`.
-    Full(V3, V3),
-}
-
-/// The sphere–wall contacts of a step, apart from the spheres' force sums (see
-/// [`WallContacts::step`]).
-struct WallContacts<'a> {
-    keys: &'a [(u32, u8)],
-    walls: &'a [Wall; 6],
-    sphere: FrictMat,
-    wall: FrictMat,
-    dt: f64,
-}
-
-impl WallContacts<'_> {
-    /// One step of every sphere–wall contact (states in `state`, one per key): its effect on
-    /// its sphere goes to `effects` (the caller adds them after the sphere–sphere forces, in
-    /// key order), and the forces on the walls are returned.
-    fn step(
-        &self,
-        b: &Bodies,
-        state: &mut [ContactState],
-        effects: &mut Vec<WallEffect>,
-    ) -> [V3; 6] {
-        let (ms, mw) = (self.sphere, self.wall);
-        let (pos, vel, ang_vel, radius) = b.arrays();
-        let mut wall_force = [V3::zeros(); 6];
-        let new_wall_frictionless = ms.friction_angle.min(mw.friction_angle) == 0.0;
-        effects.clear();
-        for (key, state) in self.keys.iter().zip(state.iter_mut()) {
-            let i = key.0 as usize;
-            let plane = &self.walls[key.1 as usize].plane;
-            let new_phys = || contact_physics(&mw, radius[i], &ms, radius[i]);
-            let frictionless = if state.active {
-                state.phys.tan_phi == 0.0
-            } else {
-                new_wall_frictionless
-            };
-            let mut effect = WallEffect::None;
-            if frictionless {
-                if let Some(f) =
-                    wall_sphere_frictionless_step(state, plane, &pos[i], radius[i], new_phys)
-                {
-                    effect = WallEffect::Axis(plane.axis, f);
-                    wall_force[key.1 as usize][plane.axis] += f;
-                }
-            } else {
-                let k = Kinematics {
-                    vel: vel[i],
-                    ang_vel: ang_vel[i],
-                };
-                let g = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, self.dt, true);
-                if let Some(c) = g.and_then(|g| cundall_strack(state, &g, new_phys)) {
-                    effect = WallEffect::Full(c.force, c.torque2);
-                    wall_force[key.1 as usize] += c.force;
-                }
-            }
-            effects.push(effect);
-        }
-        wall_force
     }
 }
 

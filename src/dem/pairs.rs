@@ -130,10 +130,6 @@ impl<'a> Bodies<'a> {
     fn len(&self) -> usize {
         self.pos.len()
     }
-    /// Positions, velocities, angular velocities, radii.
-    pub fn arrays(&self) -> (&'a [V3], &'a [V3], &'a [V3], &'a [f64]) {
-        (self.pos, self.vel, self.ang_vel, self.radius)
-    }
 }
 
 /// Lane k from `a[idx[k]]`.
