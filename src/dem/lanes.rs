@@ -1,13 +1,14 @@
-//! `f64` lanes for the DEM's inner loops: two or four contacts (or two bodies) go through the
-//! same arithmetic side by side.
+//! `f64` lanes for the DEM's inner loops: four contacts (or two bodies) go through the same
+//! arithmetic side by side.
 //!
 //! [`F2`] is two lanes: on x86-64 an SSE2 register (`__m128d`; SSE2 is part of the x86-64
-//! baseline, so no `target-cpu` flag is needed); elsewhere a plain `[f64; 2]`. [`F4`] is four
-//! lanes as two `F2` side by side: the two halves' instructions alternate, so two independent
-//! chains of long-latency operations (square roots, divisions) are in flight at once. Every
+//! baseline, so no `target-cpu` flag is needed); elsewhere a plain `[f64; 2]`. Four lanes come in
+//! two kinds: [`F4Avx`], one AVX register, for code compiled with AVX where the CPU has it
+//! ([`has_avx`], checked at run time), and [`F4`], two `F2` side by side, everywhere else. Every
 //! operation is the IEEE operation of each lane (no fused multiply–add, no approximate
-//! reciprocal), so a lane's result has the same bits as the scalar expression it replaces.
-//! [`Lanes`] is what the contact law needs of either; [`Vl`] is a 3-vector of lanes.
+//! reciprocal), so a lane's result has the same bits as the scalar expression it replaces,
+//! whichever lane type computes it. [`Lanes`] is what the contact law needs of a lane type;
+//! [`Vl`] is a 3-vector of lanes.
 //!
 //! This module owns the lane types only; it knows nothing of contacts or bodies.
 

@@ -22,8 +22,7 @@
 //!    has AVX (checked at run time; the code is compiled for it in a `target_feature` function),
 //!    else in two SSE2 registers side by side ([`F4Avx`], [`F4`]), with exactly the arithmetic of
 //!    [`sphere_sphere_step`](super::contact::sphere_sphere_step), which a test holds both to bit
-//!    for bit. Four lanes keep two long-latency chains (the square roots and divisions) in
-//!    flight where two kept one;
+//!    for bit;
 //! 3. the forces reach the bodies. Serial path: each contact's force is added to its two
 //!    bodies, in pair order. Parallel path: the runs are grouped in a few tasks of consecutive
 //!    runs; a body all of whose pairs lie in one task is that task's, which adds the forces to
@@ -448,9 +447,9 @@ impl PairRun {
     }
 
     /// The contact law on the run's contacts, four at a time (AVX lanes where `avx`);
-    /// `sink(contact, force)` receives each force in pair order, or `None` for a contact that
-    /// opened (then listed for [`PairRun::retire`]). `prefetch`: see [`PREFETCH_MIN_BODIES`].
-    /// The lane type changes the speed only, never the bits.
+    /// `sink.put(contact, force)` receives each force in pair order, or `None` for a contact
+    /// that opened (then listed for [`PairRun::retire`]). `prefetch`: see
+    /// [`PREFETCH_MIN_BODIES`]. The lane type changes the speed only, never the bits.
     ///
     /// # Safety
     /// Every sphere index of the contacts must be below `b.len()`; `avx` only where the CPU
