@@ -736,10 +736,10 @@ impl Dem {
     #[inline(never)]
     fn compute_forces(&mut self) {
         let dt = self.dt;
+        let parallel = self.parallel();
         let bodies = Bodies::new(&self.pos, &self.radius, &self.vel, &self.ang_vel);
         let (force, torque) = (&mut self.force, &mut self.torque);
         let (material, motion) = (&self.sphere_material, self.motion);
-        let parallel = self.pos.len() >= self.params.parallel_min_spheres;
         if parallel {
             self.pairs
                 .step_parallel(&bodies, dt, material, motion, force, torque);
