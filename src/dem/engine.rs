@@ -12,7 +12,7 @@ use super::contact::{
     cundall_strack, wall_sphere_frictionless_step, wall_sphere_geometry, ContactState, Kinematics,
     WallPlane,
 };
-use super::integrate::{integrate_run, Leapfrog, Loads, RunMaxima};
+use super::integrate::{integrate_range, Leapfrog, RunMaxima, Spheres};
 use super::material::{contact_physics, ContactPhysics, FrictMat};
 use super::neighbors::{carry_over, sphere_pairs};
 use super::pairs::{Bodies, SpherePairs};
@@ -966,34 +966,34 @@ impl Dem {
             damping: self.params.damping,
             gravity: self.params.gravity,
         };
-        let loads = Loads {
-            force: &self.force,
-            torque: &self.torque,
-            mass: &self.mass,
-            inertia: &self.inertia,
-            ref_pos: &self.ref_pos,
-            fixed: &self.fixed,
+        let s = Spheres {
+            pos: self.pos.as_mut_ptr(),
+            vel: self.vel.as_mut_ptr(),
+            ang_vel: self.ang_vel.as_mut_ptr(),
+            force: self.force.as_ptr(),
+            torque: self.torque.as_ptr(),
+            mass: self.mass.as_ptr(),
+            inertia: self.inertia.as_ptr(),
+            ref_pos: self.ref_pos.as_ptr(),
+            fixed: self.fixed.as_ptr(),
+        };
+        let n = self.len();
+        const RUN: usize = 1024;
+        // SAFETY: every array holds n spheres, and each run of spheres is integrated once, by
+        // one task
+        let run = |k: usize| unsafe {
+            let lo = k * RUN;
+            integrate_range(&constants, &s, lo, n.min(lo + RUN))
         };
         let maxima = if self.parallel() {
-            const RUN: usize = 1024;
-            self.pos
-                .par_chunks_mut(RUN)
-                .zip(self.vel.par_chunks_mut(RUN))
-                .zip(self.ang_vel.par_chunks_mut(RUN))
-                .enumerate()
-                .map(|(k, ((x, v), w))| {
-                    let run = loads.slice(k * RUN..k * RUN + x.len());
-                    integrate_run(&constants, &run, x, v, w)
-                })
+            (0..n.div_ceil(RUN))
+                .into_par_iter()
+                .map(run)
                 .reduce(RunMaxima::default, RunMaxima::max)
         } else {
-            integrate_run(
-                &constants,
-                &loads,
-                &mut self.pos,
-                &mut self.vel,
-                &mut self.ang_vel,
-            )
+            (0..n.div_ceil(RUN))
+                .map(run)
+                .fold(RunMaxima::default(), RunMaxima::max)
         };
         // an upper bound of max_b (|Δx_b| + Δr_b)
         let max_move = maxima.dx2.sqrt() + self.growth_since_rebuild;

@@ -1,41 +1,37 @@
-//! Yade's `NewtonIntegrator` for spheres: leapfrog with Cundall's non-viscous damping, two
-//! spheres at a time ([`F2`] lanes) with the arithmetic of the one-sphere reference
-//! ([`sphere_scalar`]), so both give the same bits.
+//! Yade's `NewtonIntegrator` for spheres: leapfrog with Cundall's non-viscous damping, four
+//! spheres at a time with the arithmetic of the one-sphere reference ([`sphere_scalar`]), so
+//! every path gives the same bits: AVX registers over the arrays as they lie in memory
+//! ([`integrate_flat`]) where the CPU has AVX, else [`F4`] lanes ([`integrate_lanes`]).
 //!
 //! It owns the update of positions and velocities of one run of spheres, and the maxima the
 //! neighbour lists need (displacement since the last rebuild, speed); the walls, the time step
 //! and the neighbour lists are the engine's.
 
-use super::lanes::{F2, V2};
+use super::lanes::{has_avx, Lanes, Vl, F4};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
 
-/// What the integrator reads, for a run of spheres (all slices of one length).
+/// The arrays of all spheres, as raw pointers, so that tasks can integrate disjoint runs of
+/// them (see [`integrate_range`]).
 #[derive(Clone, Copy)]
-pub(crate) struct Loads<'a> {
-    pub force: &'a [V3],
-    pub torque: &'a [V3],
-    pub mass: &'a [f64],
-    pub inertia: &'a [f64],
-    pub ref_pos: &'a [V3],
+pub(crate) struct Spheres {
+    pub pos: *mut V3,
+    pub vel: *mut V3,
+    pub ang_vel: *mut V3,
+    pub force: *const V3,
+    pub torque: *const V3,
+    pub mass: *const f64,
+    pub inertia: *const f64,
+    pub ref_pos: *const V3,
     /// Kinematic spheres: they move with their velocity only.
-    pub fixed: &'a [bool],
+    pub fixed: *const bool,
 }
 
-impl Loads<'_> {
-    /// The same for spheres `r`.
-    pub fn slice(&self, r: std::ops::Range<usize>) -> Self {
-        Loads {
-            force: &self.force[r.clone()],
-            torque: &self.torque[r.clone()],
-            mass: &self.mass[r.clone()],
-            inertia: &self.inertia[r.clone()],
-            ref_pos: &self.ref_pos[r.clone()],
-            fixed: &self.fixed[r],
-        }
-    }
-}
+// SAFETY: `integrate_range` touches only the spheres it is given, and its callers give
+// different threads different spheres
+unsafe impl Send for Spheres {}
+unsafe impl Sync for Spheres {}
 
 /// Step constants.
 #[derive(Clone, Copy, Debug)]
@@ -58,48 +54,91 @@ fn sign(x: f64) -> f64 {
     ((x > 0.0) as i64 - (x < 0.0) as i64) as f64
 }
 
+/// What one sphere's step reads besides its state.
+#[derive(Clone, Copy)]
+struct Load {
+    force: V3,
+    torque: V3,
+    mass: f64,
+    inertia: f64,
+    ref_pos: V3,
+    fixed: bool,
+}
+
+impl Load {
+    /// # Safety
+    /// `b` must be a sphere of `s`.
+    #[inline(always)]
+    unsafe fn of(s: &Spheres, b: usize) -> Load {
+        Load {
+            force: *s.force.add(b),
+            torque: *s.torque.add(b),
+            mass: *s.mass.add(b),
+            inertia: *s.inertia.add(b),
+            ref_pos: *s.ref_pos.add(b),
+            fixed: *s.fixed.add(b),
+        }
+    }
+}
+
 /// One sphere (the reference): `a = F/m + g`, damped per component, `v += dt a`; the same for
 /// rotations with `T/I`; `x += dt v`. A kinematic sphere only moves. Returns `|x − x_ref|²`.
 #[inline(always)]
-fn sphere_scalar(c: &Leapfrog, l: &Loads, b: usize, x: &mut V3, v: &mut V3, w: &mut V3) -> f64 {
+fn sphere_scalar(c: &Leapfrog, l: &Load, x: &mut V3, v: &mut V3, w: &mut V3) -> f64 {
     let dt = c.dt;
     let half_dt = 0.5 * dt;
-    if !l.fixed[b] {
+    if !l.fixed {
         for k in 0..3 {
-            let a = damp(
-                l.force[b][k] / l.mass[b] + c.gravity[k],
-                v[k],
-                half_dt,
-                c.damping,
-            );
+            let a = damp(l.force[k] / l.mass + c.gravity[k], v[k], half_dt, c.damping);
             v[k] += a * dt;
-            let alpha = damp(l.torque[b][k] / l.inertia[b], w[k], half_dt, c.damping);
+            let alpha = damp(l.torque[k] / l.inertia, w[k], half_dt, c.damping);
             w[k] += alpha * dt;
         }
     }
     *x += *v * dt;
-    (*x - l.ref_pos[b]).norm_squared()
+    (*x - l.ref_pos).norm_squared()
 }
 
-/// Cundall's damping on two lanes: the factor `1 − d·sign(s)` is `1 + (−d)`, `1 + d` or
-/// `1 + 0`, the same roundings as the scalar expression's.
+/// Cundall's damping on lanes: the factor `1 − d·sign(s)` is `1 + (−d)`, `1 + d` or `1 + 0`,
+/// the same roundings as the scalar expression's.
 #[inline(always)]
-fn damp_lanes(a: F2, v: F2, half_dt: F2, damping: F2) -> F2 {
+fn damp_lanes<L: Lanes<N>, const N: usize>(a: L, v: L, half_dt: L, damping: L) -> L {
     let s = a * (v + half_dt * a);
-    let zero = F2::splat(0.0);
-    let term = s.gt(zero).and(-damping) | s.lt(zero).and(damping);
-    a * (F2::splat(1.0) + term)
+    let zero = L::splat(0.0);
+    let term = L::select(s.gt(zero), -damping, L::select(s.lt(zero), damping, zero));
+    a * (L::splat(1.0) + term)
 }
 
+/// Lane k from `a[b[k]]`.
+///
+/// # Safety
+/// `a` must be valid for the elements `b`.
 #[inline(always)]
-fn gather(a: &[V3], b: usize) -> V2 {
-    V2::new(&a[b].into(), &a[b + 1].into())
+unsafe fn gather<L: Lanes<N>, const N: usize>(a: *const V3, b: [usize; N]) -> Vl<L> {
+    let p = |l: usize| &*a.add(b[l]);
+    Vl {
+        x: L::from_fn(|l| p(l).x),
+        y: L::from_fn(|l| p(l).y),
+        z: L::from_fn(|l| p(l).z),
+    }
 }
 
+/// `a[b[k]]` from lane k.
+///
+/// # Safety
+/// As [`gather`].
 #[inline(always)]
-fn scatter(v: &V2, a: &mut [V3], b: usize) {
-    a[b] = V3::from(v.lane0());
-    a[b + 1] = V3::from(v.lane1());
+unsafe fn scatter<L: Lanes<N>, const N: usize>(v: &Vl<L>, a: *mut V3, b: [usize; N]) {
+    let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());
+    for l in 0..N {
+        *a.add(b[l]) = V3::new(x[l], y[l], z[l]);
+    }
+}
+
+/// `max_of_non_nan` on lanes: `x` where `x > m`, else `m` (a NaN `x` is passed over).
+#[inline(always)]
+fn lane_max<L: Lanes<N>, const N: usize>(x: L, m: L) -> L {
+    L::select(x.gt(m), x, m)
 }
 
 /// Maxima over a run of spheres after a step, each at least 0.
@@ -120,70 +159,223 @@ impl RunMaxima {
     }
 }
 
-/// Integrate spheres `0..pos.len()` of a run (`l` indexed the same way).
-pub(crate) fn integrate_run(
-    c: &Leapfrog,
-    l: &Loads,
-    pos: &mut [V3],
-    vel: &mut [V3],
-    ang_vel: &mut [V3],
-) -> RunMaxima {
-    let n = pos.len();
-    assert!(vel.len() == n && ang_vel.len() == n);
-    assert!(l.force.len() == n && l.torque.len() == n && l.mass.len() == n);
-    assert!(l.inertia.len() == n && l.ref_pos.len() == n && l.fixed.len() == n);
-    let dt = F2::splat(c.dt);
-    let half_dt = F2::splat(0.5 * c.dt);
-    let damping = F2::splat(c.damping);
-    let g = V2::new(&c.gravity, &c.gravity);
-    let mut max_dx2 = F2::splat(0.0);
-    let mut max_v2 = F2::splat(0.0);
-    let mut b = 0;
-    while b + 1 < n {
-        if l.fixed[b] | l.fixed[b + 1] {
-            for k in b..b + 2 {
-                let dx2 = sphere_scalar(c, l, k, &mut pos[k], &mut vel[k], &mut ang_vel[k]);
-                max_dx2 = F2::splat(dx2).max_of_non_nan(max_dx2);
-                max_v2 = F2::splat(vel[k].norm_squared()).max_of_non_nan(max_v2);
-            }
-        } else {
-            let m = F2::new(l.mass[b], l.mass[b + 1]);
-            let f = gather(l.force, b);
-            let mut v = gather(vel, b);
-            let a = V2 {
-                x: damp_lanes(f.x / m + g.x, v.x, half_dt, damping),
-                y: damp_lanes(f.y / m + g.y, v.y, half_dt, damping),
-                z: damp_lanes(f.z / m + g.z, v.z, half_dt, damping),
-            };
-            v = v + a.scale(dt);
-            scatter(&v, vel, b);
-            max_v2 = v.dot(&v).max_of_non_nan(max_v2);
-            let inertia = F2::new(l.inertia[b], l.inertia[b + 1]);
-            let t = gather(l.torque, b);
-            let mut w = gather(ang_vel, b);
-            let alpha = V2 {
-                x: damp_lanes(t.x / inertia, w.x, half_dt, damping),
-                y: damp_lanes(t.y / inertia, w.y, half_dt, damping),
-                z: damp_lanes(t.z / inertia, w.z, half_dt, damping),
-            };
-            w = w + alpha.scale(dt);
-            scatter(&w, ang_vel, b);
-            let x = gather(pos, b) + v.scale(dt);
-            scatter(&x, pos, b);
-            let d = x - gather(l.ref_pos, b);
-            max_dx2 = d.dot(&d).max_of_non_nan(max_dx2);
+/// Integrate spheres `lo..hi` of `s`, four at a time; returns their maxima. Each sphere gets
+/// the bits of [`sphere_scalar`], whatever the path: where the CPU has AVX, [`integrate_flat`]
+/// (the arrays as they lie in memory); elsewhere [`integrate_lanes`] on [`F4`] lanes.
+///
+/// # Safety
+/// `lo..hi` must be spheres of `s`, and nothing else may read or write their entries
+/// meanwhile.
+#[inline(always)]
+pub(crate) unsafe fn integrate_range(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> RunMaxima {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx() {
+        return integrate_flat(c, s, lo, hi);
+    }
+    integrate_lanes::<F4>(c, s, lo, hi)
+}
+
+/// Spheres `lo..hi`, four at a time with the arrays read as they lie in memory: the three
+/// components of four spheres are twelve consecutive numbers, three AVX registers, and every
+/// operation of a step is per component, so no lane needs moving but the masses, the moments
+/// of inertia and gravity (spread to the components' pattern) and the squares summed per
+/// sphere for the maxima. Four spheres at a time also share the six divisions per sphere
+/// between four lanes (an AVX division takes the time of a two-lane one).
+///
+/// # Safety
+/// As [`integrate_range`]; the CPU must have AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn integrate_flat(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> RunMaxima {
+    use std::arch::x86_64::*;
+    // a 4-lane vector from its lanes in order
+    let v4 = |a: f64, b: f64, c: f64, d: f64| _mm256_set_pd(d, c, b, a);
+    // per sphere k of four, its value on its three components: (p0 p0 p0 p1), (p1 p1 p2 p2),
+    // (p2 p3 p3 p3)
+    let spread = |p: *const f64| -> [__m256d; 3] {
+        let (a, b) = (_mm_loadu_pd(p), _mm_loadu_pd(p.add(2)));
+        let pair = |l: __m128d, h: __m128d| _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(l), h);
+        [
+            pair(_mm_unpacklo_pd(a, a), a),
+            pair(_mm_unpackhi_pd(a, a), _mm_unpacklo_pd(b, b)),
+            pair(b, _mm_unpackhi_pd(b, b)),
+        ]
+    };
+    let load = |p: *const V3, b: usize| -> [__m256d; 3] {
+        let f = (p as *const f64).add(3 * b);
+        [
+            _mm256_loadu_pd(f),
+            _mm256_loadu_pd(f.add(4)),
+            _mm256_loadu_pd(f.add(8)),
+        ]
+    };
+    let store = |p: *mut V3, b: usize, v: &[__m256d; 3]| {
+        let f = (p as *mut f64).add(3 * b);
+        for (q, v) in v.iter().enumerate() {
+            _mm256_storeu_pd(f.add(4 * q), *v);
         }
-        b += 2;
+    };
+    // per sphere of four, (x² + y²) + z² of the components `d`
+    let norms = |d: &[__m256d; 3]| -> __m256d {
+        let sq = [
+            _mm256_mul_pd(d[0], d[0]),
+            _mm256_mul_pd(d[1], d[1]),
+            _mm256_mul_pd(d[2], d[2]),
+        ];
+        // sq: (x0 y0 z0 x1) (y1 z1 x2 y2) (z2 x3 y3 z3)
+        let t0 = _mm256_blend_pd::<0b1100>(sq[0], sq[1]); // x0 y0 x2 y2
+        let t1 = _mm256_permute2f128_pd::<0x21>(sq[0], sq[2]); // z0 x1 z2 x3
+        let t2 = _mm256_blend_pd::<0b1100>(sq[1], sq[2]); // y1 z1 y3 z3
+        let x = _mm256_blend_pd::<0b1010>(t0, t1);
+        let y = _mm256_shuffle_pd::<0b0101>(t0, t2);
+        let z = _mm256_blend_pd::<0b1010>(t1, t2);
+        _mm256_add_pd(_mm256_add_pd(x, y), z)
+    };
+    let dt = _mm256_set1_pd(c.dt);
+    let half_dt = _mm256_set1_pd(0.5 * c.dt);
+    let (damping, minus_damping) = (_mm256_set1_pd(c.damping), _mm256_set1_pd(-c.damping));
+    let (zero, one) = (_mm256_setzero_pd(), _mm256_set1_pd(1.0));
+    let [gx, gy, gz] = c.gravity;
+    let gravity = [v4(gx, gy, gz, gx), v4(gy, gz, gx, gy), v4(gz, gx, gy, gz)];
+    // Cundall's damping, as `damp_lanes`
+    let damp = |a: __m256d, v: __m256d| {
+        let s = _mm256_mul_pd(a, _mm256_add_pd(v, _mm256_mul_pd(half_dt, a)));
+        let neg = _mm256_cmp_pd::<_CMP_LT_OQ>(s, zero);
+        let term = _mm256_blendv_pd(zero, damping, neg);
+        let pos = _mm256_cmp_pd::<_CMP_GT_OQ>(s, zero);
+        let term = _mm256_blendv_pd(term, minus_damping, pos);
+        _mm256_mul_pd(a, _mm256_add_pd(one, term))
+    };
+    let (mut max_dx2, mut max_v2) = (zero, zero);
+    let mut single = RunMaxima::default();
+    let mut b = lo;
+    while b < hi {
+        if b + 4 > hi || (s.fixed.add(b) as *const u32).read_unaligned() != 0 {
+            // the last few, and four with a kinematic sphere, one at a time
+            let end = hi.min(b + 4);
+            for k in b..end {
+                let (x, v, w) = (
+                    &mut *s.pos.add(k),
+                    &mut *s.vel.add(k),
+                    &mut *s.ang_vel.add(k),
+                );
+                let dx2 = sphere_scalar(c, &Load::of(s, k), x, v, w);
+                single = single.max(RunMaxima {
+                    dx2,
+                    v2: v.norm_squared(),
+                });
+            }
+            b = end;
+            continue;
+        }
+        let (f, t) = (load(s.force, b), load(s.torque, b));
+        let (mut v, mut w) = (load(s.vel, b), load(s.ang_vel, b));
+        let (m, inertia) = (spread(s.mass.add(b)), spread(s.inertia.add(b)));
+        let mut x = load(s.pos, b);
+        let r = load(s.ref_pos, b);
+        let mut d = [zero; 3];
+        for q in 0..3 {
+            let a = damp(_mm256_add_pd(_mm256_div_pd(f[q], m[q]), gravity[q]), v[q]);
+            v[q] = _mm256_add_pd(v[q], _mm256_mul_pd(a, dt));
+            let alpha = damp(_mm256_div_pd(t[q], inertia[q]), w[q]);
+            w[q] = _mm256_add_pd(w[q], _mm256_mul_pd(alpha, dt));
+            x[q] = _mm256_add_pd(x[q], _mm256_mul_pd(v[q], dt));
+            d[q] = _mm256_sub_pd(x[q], r[q]);
+        }
+        store(s.vel, b, &v);
+        store(s.ang_vel, b, &w);
+        store(s.pos, b, &x);
+        // maxpd keeps its second operand when the first is NaN, as max_of_non_nan
+        max_v2 = _mm256_max_pd(norms(&v), max_v2);
+        max_dx2 = _mm256_max_pd(norms(&d), max_dx2);
+        b += 4;
     }
-    if b < n {
-        let dx2 = sphere_scalar(c, l, b, &mut pos[b], &mut vel[b], &mut ang_vel[b]);
-        max_dx2 = F2::splat(dx2).max_of_non_nan(max_dx2);
-        max_v2 = F2::splat(vel[b].norm_squared()).max_of_non_nan(max_v2);
+    let lanes = |m: __m256d| {
+        let mut a = [0.0; 4];
+        _mm256_storeu_pd(a.as_mut_ptr(), m);
+        a.into_iter().fold(0.0, f64::max)
+    };
+    single.max(RunMaxima {
+        dx2: lanes(max_dx2),
+        v2: lanes(max_v2),
+    })
+}
+
+/// Spheres `lo..hi` on four lanes `L`, a sphere per lane (the portable path: moving the
+/// components into lanes and back costs more than the arithmetic).
+///
+/// # Safety
+/// As [`integrate_range`].
+#[inline(always)]
+unsafe fn integrate_lanes<L: Lanes<4>>(
+    c: &Leapfrog,
+    s: &Spheres,
+    lo: usize,
+    hi: usize,
+) -> RunMaxima {
+    const N: usize = 4;
+    let dt = L::splat(c.dt);
+    let half_dt = L::splat(0.5 * c.dt);
+    let damping = L::splat(c.damping);
+    let g = c.gravity.map(L::splat);
+    let (mut max_dx2, mut max_v2) = (L::splat(0.0), L::splat(0.0));
+    // spheres integrated one at a time (kinematic ones, and the last few)
+    let mut single = RunMaxima::default();
+    let one = |b: usize, m: &mut RunMaxima| {
+        let (x, v, w) = (
+            &mut *s.pos.add(b),
+            &mut *s.vel.add(b),
+            &mut *s.ang_vel.add(b),
+        );
+        let dx2 = sphere_scalar(c, &Load::of(s, b), x, v, w);
+        *m = m.max(RunMaxima {
+            dx2,
+            v2: v.norm_squared(),
+        });
+    };
+    let mut k = lo;
+    while k + N <= hi {
+        let b: [usize; N] = std::array::from_fn(|l| k + l);
+        k += N;
+        if b.iter().any(|&b| *s.fixed.add(b)) {
+            b.iter().for_each(|&b| one(b, &mut single));
+            continue;
+        }
+        let m = L::from_fn(|l| *s.mass.add(b[l]));
+        let f: Vl<L> = gather(s.force, b);
+        let mut v: Vl<L> = gather(s.vel, b);
+        let a = Vl {
+            x: damp_lanes(f.x / m + g[0], v.x, half_dt, damping),
+            y: damp_lanes(f.y / m + g[1], v.y, half_dt, damping),
+            z: damp_lanes(f.z / m + g[2], v.z, half_dt, damping),
+        };
+        v = v + a.scale(dt);
+        scatter(&v, s.vel, b);
+        max_v2 = lane_max(v.dot(&v), max_v2);
+        let inertia = L::from_fn(|l| *s.inertia.add(b[l]));
+        let t: Vl<L> = gather(s.torque, b);
+        let mut w: Vl<L> = gather(s.ang_vel, b);
+        let alpha = Vl {
+            x: damp_lanes(t.x / inertia, w.x, half_dt, damping),
+            y: damp_lanes(t.y / inertia, w.y, half_dt, damping),
+            z: damp_lanes(t.z / inertia, w.z, half_dt, damping),
+        };
+        w = w + alpha.scale(dt);
+        scatter(&w, s.ang_vel, b);
+        let x = gather::<L, N>(s.pos, b) + v.scale(dt);
+        scatter(&x, s.pos, b);
+        let d = x - gather(s.ref_pos, b);
+        max_dx2 = lane_max(d.dot(&d), max_dx2);
     }
-    RunMaxima {
-        dx2: max_dx2.lane0().max(max_dx2.lane1()),
-        v2: max_v2.lane0().max(max_v2.lane1()),
+    while k < hi {
+        one(k, &mut single);
+        k += 1;
     }
+    let lanes = RunMaxima {
+        dx2: max_dx2.to_array().into_iter().fold(0.0, f64::max),
+        v2: max_v2.to_array().into_iter().fold(0.0, f64::max),
+    };
+    lanes.max(single)
 }
 
 #[cfg(test)]
@@ -201,7 +393,7 @@ mod tests {
         };
         let n = 101;
         let mut v3 = |k: f64| -> Vec<V3> { (0..n).map(|_| V3::new(u(), u(), u()) * k).collect() };
-        let force = v3(10.0);
+        let mut force = v3(10.0);
         let torque = v3(1.0);
         let ref_pos = v3(1.0);
         let pos0 = v3(1.0);
@@ -209,41 +401,71 @@ mod tests {
         let ang0 = v3(0.1);
         // exact zeros and a sign tie in the damping term
         vel0[3] = V3::zeros();
-        let mut force = force;
         force[3] = V3::new(0.0, -0.0, 1.0);
         let mass: Vec<f64> = (0..n).map(|k| 1.0 + k as f64 * 0.01).collect();
         let inertia: Vec<f64> = mass.iter().map(|m| 0.3 * m).collect();
         let fixed: Vec<bool> = (0..n).map(|k| k % 17 == 5).collect();
-        let l = Loads {
-            force: &force,
-            torque: &torque,
-            mass: &mass,
-            inertia: &inertia,
-            ref_pos: &ref_pos,
-            fixed: &fixed,
-        };
         let c = Leapfrog {
             dt: 1e-3,
             damping: 0.4,
             gravity: [0.0, 0.0, -9.81],
         };
-        let (mut pos, mut vel, mut ang) = (pos0.clone(), vel0.clone(), ang0.clone());
-        let m = integrate_run(&c, &l, &mut pos, &mut vel, &mut ang);
-        let (mut rp, mut rv, mut rw) = (pos0, vel0, ang0);
-        let (mut rdx2, mut rv2): (f64, f64) = (0.0, 0.0);
-        for b in 0..n {
-            rdx2 = rdx2.max(sphere_scalar(&c, &l, b, &mut rp[b], &mut rv[b], &mut rw[b]));
-            rv2 = rv2.max(rv[b].norm_squared());
-        }
         let bits = |v: &[V3]| -> Vec<[u64; 3]> {
             v.iter()
                 .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
                 .collect()
         };
-        assert_eq!(bits(&pos), bits(&rp));
-        assert_eq!(bits(&vel), bits(&rv));
-        assert_eq!(bits(&ang), bits(&rw));
-        assert_eq!(m.dx2, rdx2);
-        assert_eq!(m.v2, rv2);
+        // reference: one sphere at a time, in order
+        let (mut rp, mut rv, mut rw) = (pos0.clone(), vel0.clone(), ang0.clone());
+        let (mut rdx2, mut rv2): (f64, f64) = (0.0, 0.0);
+        for b in 0..n {
+            let l = Load {
+                force: force[b],
+                torque: torque[b],
+                mass: mass[b],
+                inertia: inertia[b],
+                ref_pos: ref_pos[b],
+                fixed: fixed[b],
+            };
+            rdx2 = rdx2.max(sphere_scalar(&c, &l, &mut rp[b], &mut rv[b], &mut rw[b]));
+            rv2 = rv2.max(rv[b].norm_squared());
+        }
+        // in one piece and in three (a remainder of one, then of two), on every path
+        let pieces: [&[(usize, usize)]; 2] = [&[(0, n)], &[(0, 29), (29, 30), (30, n)]];
+        type Path = unsafe fn(&Leapfrog, &Spheres, usize, usize) -> RunMaxima;
+        let mut paths: Vec<(&str, Path)> = vec![("F4 lanes", integrate_lanes::<F4>)];
+        #[cfg(target_arch = "x86_64")]
+        if has_avx() {
+            paths.push(("AVX flat", integrate_flat));
+        }
+        for ((name, path), pieces) in paths
+            .iter()
+            .flat_map(|p| pieces.iter().map(move |q| (p, q)))
+        {
+            let (mut pos, mut vel, mut ang) = (pos0.clone(), vel0.clone(), ang0.clone());
+            let s = Spheres {
+                pos: pos.as_mut_ptr(),
+                vel: vel.as_mut_ptr(),
+                ang_vel: ang.as_mut_ptr(),
+                force: force.as_ptr(),
+                torque: torque.as_ptr(),
+                mass: mass.as_ptr(),
+                inertia: inertia.as_ptr(),
+                ref_pos: ref_pos.as_ptr(),
+                fixed: fixed.as_ptr(),
+            };
+            let mut m = RunMaxima::default();
+            for &(lo, hi) in pieces.iter() {
+                // SAFETY: spheres of the arrays above, nothing else touches them; the AVX path
+                // only where the CPU has AVX
+                m = m.max(unsafe { path(&c, &s, lo, hi) });
+            }
+            let what = format!("{name}, pieces {pieces:?}");
+            assert_eq!(bits(&pos), bits(&rp), "{what}");
+            assert_eq!(bits(&vel), bits(&rv), "{what}");
+            assert_eq!(bits(&ang), bits(&rw), "{what}");
+            assert_eq!(m.dx2, rdx2, "{what}");
+            assert_eq!(m.v2, rv2, "{what}");
+        }
     }
 }

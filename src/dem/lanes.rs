@@ -1,4 +1,4 @@
-//! `f64` lanes for the DEM's inner loops: four contacts (or two bodies) go through the same
+//! `f64` lanes for the DEM's inner loops: four contacts (or four bodies) go through the same
 //! arithmetic side by side.
 //!
 //! [`F2`] is two lanes: on x86-64 an SSE2 register (`__m128d`; SSE2 is part of the x86-64
@@ -46,13 +46,6 @@ mod imp {
         pub fn sqrt(self) -> F2 {
             F2(unsafe { _mm_sqrt_pd(self.0) })
         }
-        /// Lane-wise `a.max(b)` with `f64::max`'s rule for a NaN in `self` (the other operand
-        /// wins); `other` must not be NaN.
-        #[inline(always)]
-        pub fn max_of_non_nan(self, other: F2) -> F2 {
-            // maxpd returns its second operand when either is NaN
-            F2(unsafe { _mm_max_pd(self.0, other.0) })
-        }
         /// Lane mask of `self > other`.
         #[inline(always)]
         pub fn gt(self, other: F2) -> Mask2 {
@@ -95,11 +88,6 @@ mod imp {
         pub fn zero_or(self, a: F2) -> F2 {
             F2(unsafe { _mm_andnot_pd(self.0, a.0) })
         }
-        /// `if self { a } else { +0.0 }` per lane.
-        #[inline(always)]
-        pub fn and(self, a: F2) -> F2 {
-            F2(unsafe { _mm_and_pd(self.0, a.0) })
-        }
     }
 
     macro_rules! binop {
@@ -123,15 +111,6 @@ mod imp {
         #[inline(always)]
         fn neg(self) -> F2 {
             F2(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
-        }
-    }
-
-    /// Bitwise or of the lanes (of values where at most one is not +0.0, their value).
-    impl std::ops::BitOr for F2 {
-        type Output = F2;
-        #[inline(always)]
-        fn bitor(self, o: F2) -> F2 {
-            F2(unsafe { _mm_or_pd(self.0, o.0) })
         }
     }
 }
@@ -162,10 +141,6 @@ mod imp {
         #[inline(always)]
         pub fn sqrt(self) -> F2 {
             F2([self.0[0].sqrt(), self.0[1].sqrt()])
-        }
-        #[inline(always)]
-        pub fn max_of_non_nan(self, other: F2) -> F2 {
-            F2([self.0[0].max(other.0[0]), self.0[1].max(other.0[1])])
         }
         #[inline(always)]
         pub fn gt(self, other: F2) -> Mask2 {
@@ -201,10 +176,6 @@ mod imp {
         pub fn zero_or(self, a: F2) -> F2 {
             self.select(F2::splat(0.0), a)
         }
-        #[inline(always)]
-        pub fn and(self, a: F2) -> F2 {
-            self.select(a, F2::splat(0.0))
-        }
     }
 
     macro_rules! binop {
@@ -228,15 +199,6 @@ mod imp {
         #[inline(always)]
         fn neg(self) -> F2 {
             F2([-self.0[0], -self.0[1]])
-        }
-    }
-
-    impl std::ops::BitOr for F2 {
-        type Output = F2;
-        #[inline(always)]
-        fn bitor(self, o: F2) -> F2 {
-            let or = |a: f64, b: f64| f64::from_bits(a.to_bits() | b.to_bits());
-            F2([or(self.0[0], o.0[0]), or(self.0[1], o.0[1])])
         }
     }
 }
@@ -463,29 +425,6 @@ pub(crate) struct Vl<L> {
     pub z: L,
 }
 
-/// Two 3-vectors.
-pub(crate) type V2 = Vl<F2>;
-
-impl V2 {
-    /// Lane 0 from `a`, lane 1 from `b`.
-    #[inline(always)]
-    pub fn new(a: &[f64; 3], b: &[f64; 3]) -> V2 {
-        V2 {
-            x: F2::new(a[0], b[0]),
-            y: F2::new(a[1], b[1]),
-            z: F2::new(a[2], b[2]),
-        }
-    }
-    #[inline(always)]
-    pub fn lane0(&self) -> [f64; 3] {
-        [self.x.lane0(), self.y.lane0(), self.z.lane0()]
-    }
-    #[inline(always)]
-    pub fn lane1(&self) -> [f64; 3] {
-        [self.x.lane1(), self.y.lane1(), self.z.lane1()]
-    }
-}
-
 impl<L: Copy + Add<Output = L> + Sub<Output = L> + Mul<Output = L>> Vl<L> {
     /// `self × o`, each component `a·b − c·d` as the scalar code writes it.
     #[inline(always)]
@@ -571,13 +510,9 @@ mod tests {
         assert_eq!(a.lt(b).bits(), 0b10);
         let s = a.gt(b).select(F2::splat(7.0), F2::splat(9.0));
         assert_eq!((s.lane0(), s.lane1()), (7.0, 9.0));
-        let o = a.gt(b).and(F2::splat(3.0)) | a.lt(b).and(F2::splat(4.0));
-        assert_eq!((o.lane0(), o.lane1()), (3.0, 4.0));
         let z = a.gt(b).zero_or(F2::new(-1.0, -2.0));
         assert_eq!((z.lane0().to_bits(), z.lane1()), (0.0f64.to_bits(), -2.0));
         assert_eq!(a.eq(F2::new(1.5, 0.0)).bits(), 0b01);
-        let m = F2::new(f64::NAN, 1.0).max_of_non_nan(F2::new(2.0, 0.5));
-        assert_eq!((m.lane0(), m.lane1()), (2.0, 1.0));
     }
 
     /// Every operation of a four-lane type against the scalar operation, lane by lane.
