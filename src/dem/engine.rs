@@ -2,11 +2,14 @@
 //! iteration, which is Yade's engine order:
 //!
 //! 1. contact detection (rebuild the Verlet list when the skin may have closed),
-//! 2. contact geometry and law, forces and torques gathered per body (+ permanent forces),
+//! 2. contact geometry and law, forces and torques gathered per body and wall (+ the walls'
+//!    permanent forces),
 //! 3. time step from the global stiffness (`GlobalStiffnessTimeStepper`, every
 //!    `timestep_interval` iterations),
 //! 4. wall control or internal compaction (`TriaxialStressController`),
-//! 5. leapfrog integration with Cundall damping (`NewtonIntegrator`).
+//! 5. leapfrog integration with Cundall damping (`NewtonIntegrator`), which first adds the
+//!    spheres' permanent forces to their sums (Yade adds them in step 2; nothing between reads
+//!    the spheres' forces, and the sums are the same).
 
 use super::contact::{
     cundall_strack, wall_sphere_frictionless_step, wall_sphere_geometry, ContactState, Kinematics,
@@ -728,11 +731,11 @@ impl Dem {
 
     // ---------------------------------------------------------------- 2. forces
 
-    /// Contact forces and torques of this step, with the permanent forces, per sphere and wall.
+    /// Contact forces and torques of this step per sphere and wall, and the walls' permanent
+    /// forces (the spheres' are added by the integrator, which reads the sums anyway).
     ///
     /// Sphere contacts first ([`SpherePairs`]: in pair order, on the serial and the parallel
-    /// path alike, so both give the same bits), then the wall contacts in (sphere, wall) order,
-    /// then the permanent forces.
+    /// path alike, so both give the same bits), then the wall contacts in (sphere, wall) order.
     #[inline(never)]
     fn compute_forces(&mut self) {
         let dt = self.dt;
@@ -784,30 +787,6 @@ impl Dem {
                 force[i] -= c.force;
                 torque[i] += c.torque2;
                 wall_force[key.1 as usize] += c.force;
-            }
-        }
-        if self.perm_any {
-            let add = |(f, t): (&mut [V3], &mut [V3]), (pf, pt): (&[V3], &[V3])| {
-                for (f, pf) in f.iter_mut().zip(pf) {
-                    *f += pf;
-                }
-                for (t, pt) in t.iter_mut().zip(pt) {
-                    *t += pt;
-                }
-            };
-            const RUN: usize = 4096;
-            if parallel {
-                force
-                    .par_chunks_mut(RUN)
-                    .zip(torque.par_chunks_mut(RUN))
-                    .zip(
-                        self.perm_force
-                            .par_chunks(RUN)
-                            .zip(self.perm_torque.par_chunks(RUN)),
-                    )
-                    .for_each(|(a, b)| add(a, b));
-            } else {
-                add((force, torque), (&self.perm_force, &self.perm_torque));
             }
         }
         for (w, f) in self.walls.iter_mut().zip(wall_force) {
@@ -970,8 +949,11 @@ impl Dem {
             pos: self.pos.as_mut_ptr(),
             vel: self.vel.as_mut_ptr(),
             ang_vel: self.ang_vel.as_mut_ptr(),
-            force: self.force.as_ptr(),
-            torque: self.torque.as_ptr(),
+            force: self.force.as_mut_ptr(),
+            torque: self.torque.as_mut_ptr(),
+            perm: self.perm_any,
+            perm_force: self.perm_force.as_ptr(),
+            perm_torque: self.perm_torque.as_ptr(),
             mass: self.mass.as_ptr(),
             inertia: self.inertia.as_ptr(),
             ref_pos: self.ref_pos.as_ptr(),

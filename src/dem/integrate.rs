@@ -19,8 +19,13 @@ pub(crate) struct Spheres {
     pub pos: *mut V3,
     pub vel: *mut V3,
     pub ang_vel: *mut V3,
-    pub force: *const V3,
-    pub torque: *const V3,
+    /// The contact force and torque sums; with `perm`, the permanent ones are added to them
+    /// here (the integrator reads them anyway), so they hold the totals after the step.
+    pub force: *mut V3,
+    pub torque: *mut V3,
+    pub perm: bool,
+    pub perm_force: *const V3,
+    pub perm_torque: *const V3,
     pub mass: *const f64,
     pub inertia: *const f64,
     pub ref_pos: *const V3,
@@ -66,13 +71,20 @@ struct Load {
 }
 
 impl Load {
+    /// Sphere b's, its permanent force and torque added to its sums first with `PERM`.
+    ///
     /// # Safety
     /// `b` must be a sphere of `s`.
     #[inline(always)]
-    unsafe fn of(s: &Spheres, b: usize) -> Load {
+    unsafe fn of<const PERM: bool>(s: &Spheres, b: usize) -> Load {
+        let (f, t) = (&mut *s.force.add(b), &mut *s.torque.add(b));
+        if PERM {
+            *f += *s.perm_force.add(b);
+            *t += *s.perm_torque.add(b);
+        }
         Load {
-            force: *s.force.add(b),
-            torque: *s.torque.add(b),
+            force: *f,
+            torque: *t,
             mass: *s.mass.add(b),
             inertia: *s.inertia.add(b),
             ref_pos: *s.ref_pos.add(b),
@@ -170,9 +182,17 @@ impl RunMaxima {
 pub(crate) unsafe fn integrate_range(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> RunMaxima {
     #[cfg(target_arch = "x86_64")]
     if has_avx() {
-        return integrate_flat(c, s, lo, hi);
+        return if s.perm {
+            integrate_flat::<true>(c, s, lo, hi)
+        } else {
+            integrate_flat::<false>(c, s, lo, hi)
+        };
     }
-    integrate_lanes::<F4>(c, s, lo, hi)
+    if s.perm {
+        integrate_lanes::<F4, true>(c, s, lo, hi)
+    } else {
+        integrate_lanes::<F4, false>(c, s, lo, hi)
+    }
 }
 
 /// Spheres `lo..hi`, four at a time with the arrays read as they lie in memory: the three
@@ -186,7 +206,12 @@ pub(crate) unsafe fn integrate_range(c: &Leapfrog, s: &Spheres, lo: usize, hi: u
 /// As [`integrate_range`]; the CPU must have AVX.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-unsafe fn integrate_flat(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> RunMaxima {
+unsafe fn integrate_flat<const PERM: bool>(
+    c: &Leapfrog,
+    s: &Spheres,
+    lo: usize,
+    hi: usize,
+) -> RunMaxima {
     use std::arch::x86_64::*;
     // a 4-lane vector from its lanes in order
     let v4 = |a: f64, b: f64, c: f64, d: f64| _mm256_set_pd(d, c, b, a);
@@ -259,7 +284,7 @@ unsafe fn integrate_flat(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> Run
                     &mut *s.vel.add(k),
                     &mut *s.ang_vel.add(k),
                 );
-                let dx2 = sphere_scalar(c, &Load::of(s, k), x, v, w);
+                let dx2 = sphere_scalar(c, &Load::of::<PERM>(s, k), x, v, w);
                 single = single.max(RunMaxima {
                     dx2,
                     v2: v.norm_squared(),
@@ -268,7 +293,16 @@ unsafe fn integrate_flat(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> Run
             b = end;
             continue;
         }
-        let (f, t) = (load(s.force, b), load(s.torque, b));
+        let (mut f, mut t) = (load(s.force, b), load(s.torque, b));
+        if PERM {
+            let (pf, pt) = (load(s.perm_force, b), load(s.perm_torque, b));
+            for q in 0..3 {
+                f[q] = _mm256_add_pd(f[q], pf[q]);
+                t[q] = _mm256_add_pd(t[q], pt[q]);
+            }
+            store(s.force, b, &f);
+            store(s.torque, b, &t);
+        }
         let (mut v, mut w) = (load(s.vel, b), load(s.ang_vel, b));
         let (m, inertia) = (spread(s.mass.add(b)), spread(s.inertia.add(b)));
         let mut x = load(s.pos, b);
@@ -307,7 +341,7 @@ unsafe fn integrate_flat(c: &Leapfrog, s: &Spheres, lo: usize, hi: usize) -> Run
 /// # Safety
 /// As [`integrate_range`].
 #[inline(always)]
-unsafe fn integrate_lanes<L: Lanes<4>>(
+unsafe fn integrate_lanes<L: Lanes<4>, const PERM: bool>(
     c: &Leapfrog,
     s: &Spheres,
     lo: usize,
@@ -327,7 +361,7 @@ unsafe fn integrate_lanes<L: Lanes<4>>(
             &mut *s.vel.add(b),
             &mut *s.ang_vel.add(b),
         );
-        let dx2 = sphere_scalar(c, &Load::of(s, b), x, v, w);
+        let dx2 = sphere_scalar(c, &Load::of::<PERM>(s, b), x, v, w);
         *m = m.max(RunMaxima {
             dx2,
             v2: v.norm_squared(),
@@ -342,7 +376,11 @@ unsafe fn integrate_lanes<L: Lanes<4>>(
             continue;
         }
         let m = L::from_fn(|l| *s.mass.add(b[l]));
-        let f: Vl<L> = gather(s.force, b);
+        let mut f: Vl<L> = gather(s.force, b);
+        if PERM {
+            f = f + gather(s.perm_force, b);
+            scatter(&f, s.force, b);
+        }
         let mut v: Vl<L> = gather(s.vel, b);
         let a = Vl {
             x: damp_lanes(f.x / m + g[0], v.x, half_dt, damping),
@@ -353,7 +391,11 @@ unsafe fn integrate_lanes<L: Lanes<4>>(
         scatter(&v, s.vel, b);
         max_v2 = lane_max(v.dot(&v), max_v2);
         let inertia = L::from_fn(|l| *s.inertia.add(b[l]));
-        let t: Vl<L> = gather(s.torque, b);
+        let mut t: Vl<L> = gather(s.torque, b);
+        if PERM {
+            t = t + gather(s.perm_torque, b);
+            scatter(&t, s.torque, b);
+        }
         let mut w: Vl<L> = gather(s.ang_vel, b);
         let alpha = Vl {
             x: damp_lanes(t.x / inertia, w.x, half_dt, damping),
@@ -415,40 +457,58 @@ mod tests {
                 .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
                 .collect()
         };
-        // reference: one sphere at a time, in order
-        let (mut rp, mut rv, mut rw) = (pos0.clone(), vel0.clone(), ang0.clone());
-        let (mut rdx2, mut rv2): (f64, f64) = (0.0, 0.0);
-        for b in 0..n {
-            let l = Load {
-                force: force[b],
-                torque: torque[b],
-                mass: mass[b],
-                inertia: inertia[b],
-                ref_pos: ref_pos[b],
-                fixed: fixed[b],
-            };
-            rdx2 = rdx2.max(sphere_scalar(&c, &l, &mut rp[b], &mut rv[b], &mut rw[b]));
-            rv2 = rv2.max(rv[b].norm_squared());
-        }
-        // in one piece and in three (a remainder of one, then of two), on every path
+        // permanent forces, some of them zeros of either sign
+        let mut perm_force = v3(3.0);
+        let perm_torque = v3(0.5);
+        perm_force[3] = V3::new(-0.0, -0.0, 0.0);
+        // in one piece and in three (a remainder of one, then of two), on every path, without
+        // and with permanent forces
         let pieces: [&[(usize, usize)]; 2] = [&[(0, n)], &[(0, 29), (29, 30), (30, n)]];
         type Path = unsafe fn(&Leapfrog, &Spheres, usize, usize) -> RunMaxima;
-        let mut paths: Vec<(&str, Path)> = vec![("F4 lanes", integrate_lanes::<F4>)];
+        let mut paths: Vec<(&str, bool, Path)> = vec![
+            ("F4 lanes", false, integrate_lanes::<F4, false>),
+            ("F4 lanes", true, integrate_lanes::<F4, true>),
+        ];
         #[cfg(target_arch = "x86_64")]
         if has_avx() {
-            paths.push(("AVX flat", integrate_flat));
+            paths.push(("AVX flat", false, integrate_flat::<false>));
+            paths.push(("AVX flat", true, integrate_flat::<true>));
         }
-        for ((name, path), pieces) in paths
+        for ((name, perm, path), pieces) in paths
             .iter()
             .flat_map(|p| pieces.iter().map(move |q| (p, q)))
         {
+            // reference: one sphere at a time, in order
+            let (mut rp, mut rv, mut rw) = (pos0.clone(), vel0.clone(), ang0.clone());
+            let (mut rf, mut rt) = (force.clone(), torque.clone());
+            let (mut rdx2, mut rv2): (f64, f64) = (0.0, 0.0);
+            for b in 0..n {
+                if *perm {
+                    rf[b] += perm_force[b];
+                    rt[b] += perm_torque[b];
+                }
+                let l = Load {
+                    force: rf[b],
+                    torque: rt[b],
+                    mass: mass[b],
+                    inertia: inertia[b],
+                    ref_pos: ref_pos[b],
+                    fixed: fixed[b],
+                };
+                rdx2 = rdx2.max(sphere_scalar(&c, &l, &mut rp[b], &mut rv[b], &mut rw[b]));
+                rv2 = rv2.max(rv[b].norm_squared());
+            }
             let (mut pos, mut vel, mut ang) = (pos0.clone(), vel0.clone(), ang0.clone());
+            let (mut f, mut t) = (force.clone(), torque.clone());
             let s = Spheres {
                 pos: pos.as_mut_ptr(),
                 vel: vel.as_mut_ptr(),
                 ang_vel: ang.as_mut_ptr(),
-                force: force.as_ptr(),
-                torque: torque.as_ptr(),
+                force: f.as_mut_ptr(),
+                torque: t.as_mut_ptr(),
+                perm: *perm,
+                perm_force: perm_force.as_ptr(),
+                perm_torque: perm_torque.as_ptr(),
                 mass: mass.as_ptr(),
                 inertia: inertia.as_ptr(),
                 ref_pos: ref_pos.as_ptr(),
@@ -460,10 +520,12 @@ mod tests {
                 // only where the CPU has AVX
                 m = m.max(unsafe { path(&c, &s, lo, hi) });
             }
-            let what = format!("{name}, pieces {pieces:?}");
+            let what = format!("{name}, permanent forces {perm}, pieces {pieces:?}");
             assert_eq!(bits(&pos), bits(&rp), "{what}");
             assert_eq!(bits(&vel), bits(&rv), "{what}");
             assert_eq!(bits(&ang), bits(&rw), "{what}");
+            assert_eq!(bits(&f), bits(&rf), "{what}");
+            assert_eq!(bits(&t), bits(&rt), "{what}");
             assert_eq!(m.dx2, rdx2, "{what}");
             assert_eq!(m.v2, rv2, "{what}");
         }
