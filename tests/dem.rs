@@ -310,47 +310,60 @@ fn generated_packing_has_the_psd_and_the_target_porosity() {
     }
 }
 
-/// The 5k packing: several tasks on the parallel path, with bodies shared between them.
+/// The 5k packing: several tasks on the parallel path, with bodies shared between them, and
+/// several chunks of wall contacts; frictionless walls (the project's) and frictional ones, with
+/// permanent forces on some spheres.
 #[test]
 fn parallel_path_gives_the_serial_bits() {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference-data/n5000/packing.txt");
     let (packing, _) = twophase::packing::read_packing(&path).unwrap();
-    let run = |threads: usize, parallel_min_spheres: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let mut dem = Dem::new(
-                &packing,
-                &packing.extents(),
-                FrictMat::default(),
-                FrictMat::frictionless_wall(),
-                DemParams {
-                    parallel_min_spheres,
-                    ..DemParams::default()
-                },
-            )
-            .unwrap();
-            dem.control.max_vel = 10.0;
-            dem.set_isotropic_stress(-2e5);
-            dem.run(150);
-            dem.set_contact_friction(0.2);
-            dem.set_oedometer(2, -4e5);
-            dem.run(150);
-            let contacts: Vec<_> = dem.sphere_contacts().collect();
-            (
-                dem.to_packing(),
-                dem.velocities(),
-                dem.forces(),
-                dem.torques(),
-                contacts,
-            )
-        })
-    };
-    let serial = run(1, usize::MAX);
-    assert!(serial.4.len() > 8000, "{} contacts", serial.4.len());
-    assert_eq!(serial, run(1, 0));
-    assert_eq!(serial, run(2, 0));
+    for wall in [FrictMat::frictionless_wall(), FrictMat::default()] {
+        let run = |threads: usize, parallel_min_spheres: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut dem = Dem::new(
+                    &packing,
+                    &packing.extents(),
+                    FrictMat::default(),
+                    wall,
+                    DemParams {
+                        parallel_min_spheres,
+                        ..DemParams::default()
+                    },
+                )
+                .unwrap();
+                dem.control.max_vel = 10.0;
+                dem.set_isotropic_stress(-2e5);
+                dem.run(150);
+                dem.set_contact_friction(0.2);
+                dem.set_oedometer(2, -4e5);
+                for id in (0..packing.len()).step_by(7) {
+                    dem.set_permanent_force(id, Vector3::new(1e-3, -2e-3, 5e-3));
+                    dem.set_permanent_torque(id, Vector3::new(0.0, 1e-6, -1e-6));
+                }
+                dem.run(150);
+                let contacts: Vec<_> = dem.sphere_contacts().collect();
+                let wall_contacts: Vec<_> = dem.wall_contacts().collect();
+                let wall_forces = dem.walls().map(|w| w.force);
+                (
+                    dem.to_packing(),
+                    dem.velocities(),
+                    dem.forces(),
+                    dem.torques(),
+                    contacts,
+                    wall_contacts,
+                    wall_forces,
+                )
+            })
+        };
+        let serial = run(1, usize::MAX);
+        assert!(serial.4.len() > 8000, "{} contacts", serial.4.len());
+        assert!(serial.5.len() > 500, "{} wall contacts", serial.5.len());
+        assert_eq!(serial, run(1, 0));
+        assert_eq!(serial, run(2, 0));
+    }
 }

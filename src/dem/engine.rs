@@ -130,6 +130,8 @@ pub struct Dem {
     // sphere–wall pairs, sorted by (sphere, wall)
     wall_keys: Vec<(u32, u8)>,
     wall_state: Vec<ContactState>,
+    /// Scratch: what each sphere–wall contact puts on its wall at this step.
+    wall_push: Vec<OnWall>,
     // Verlet bookkeeping
     skin: f64,
     ref_pos: Vec<V3>,
@@ -263,6 +265,7 @@ impl Dem {
             pairs: SpherePairs::default(),
             wall_keys: Vec::new(),
             wall_state: Vec::new(),
+            wall_push: Vec::new(),
             skin: 0.0,
             ref_pos: Vec::new(),
             ref_radius: Vec::new(),
@@ -718,6 +721,7 @@ impl Dem {
             }
         }
         let wstate = carry_over(&self.wall_keys, &self.wall_state, &wkeys);
+        self.wall_push = vec![OnWall::None; wkeys.len()];
         self.wall_keys = wkeys;
         self.wall_state = wstate;
         self.ref_pos = self.pos.clone();
@@ -735,7 +739,9 @@ impl Dem {
     /// forces (the spheres' are added by the integrator, which reads the sums anyway).
     ///
     /// Sphere contacts first ([`SpherePairs`]: in pair order, on the serial and the parallel
-    /// path alike, so both give the same bits), then the wall contacts in (sphere, wall) order.
+    /// path alike, so both give the same bits), then the wall contacts in (sphere, wall) order
+    /// (on the parallel path in [`WALL_CHUNKS`] chunks of whole spheres at once), their forces
+    /// on the walls summed in that order.
     #[inline(never)]
     fn compute_forces(&mut self) {
         let dt = self.dt;
@@ -752,41 +758,58 @@ impl Dem {
             self.pairs
                 .step_serial(&bodies, dt, material, motion, force, torque);
         }
-        let (pos, vel, ang_vel, radius) = (&self.pos, &self.vel, &self.ang_vel, &self.radius);
-        let (ms, mw) = (self.sphere_material, self.wall_material);
-        let mut wall_force = [V3::zeros(); 6];
-        let new_wall_frictionless = ms.friction_angle.min(mw.friction_angle) == 0.0;
-        for (key, state) in self.wall_keys.iter().zip(self.wall_state.iter_mut()) {
-            let i = key.0 as usize;
-            let plane = &self.walls[key.1 as usize].plane;
-            let new_phys = || contact_physics(&mw, radius[i], &ms, radius[i]);
-            let frictionless = if state.active {
-                state.phys.tan_phi == 0.0
-            } else {
-                new_wall_frictionless
-            };
-            if frictionless {
-                // Yade's frictionless walls: force along the wall's axis only, no torque
-                if let Some(f) =
-                    wall_sphere_frictionless_step(state, plane, &pos[i], radius[i], new_phys)
-                {
-                    force[i][plane.axis] -= f;
-                    wall_force[key.1 as usize][plane.axis] += f;
-                }
-                continue;
+        let scene = WallScene {
+            pos: &self.pos,
+            vel: &self.vel,
+            ang_vel: &self.ang_vel,
+            radius: &self.radius,
+            planes: self.walls.map(|w| w.plane),
+            sphere_material: self.sphere_material,
+            wall_material: self.wall_material,
+            dt,
+        };
+        let (keys, states, pushes) = (&self.wall_keys, &mut self.wall_state, &mut self.wall_push);
+        let chunks = if parallel { WALL_CHUNKS } else { 1 };
+        // chunks of about equal size, each ending where the sphere changes, so that they touch
+        // disjoint runs of spheres
+        let mut cut = vec![0];
+        for c in 1..chunks {
+            let mut b = (keys.len() * c / chunks).max(*cut.last().unwrap());
+            while b > 0 && b < keys.len() && keys[b].0 == keys[b - 1].0 {
+                b += 1;
             }
-            let k = Kinematics {
-                vel: vel[i],
-                ang_vel: ang_vel[i],
-            };
-            let Some(g) = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, dt, true)
-            else {
-                continue;
-            };
-            if let Some(c) = cundall_strack(state, &g, new_phys) {
-                force[i] -= c.force;
-                torque[i] += c.torque2;
-                wall_force[key.1 as usize] += c.force;
+            cut.push(b);
+        }
+        cut.push(keys.len());
+        let mut work = Vec::with_capacity(chunks);
+        let (mut states, mut pushes) = (&mut states[..], &mut pushes[..]);
+        let (mut force, mut torque, mut first) = (&mut force[..], &mut torque[..], 0);
+        for w in cut.windows(2) {
+            let len = w[1] - w[0];
+            let (st, st_rest) = states.split_at_mut(len);
+            let (pu, pu_rest) = pushes.split_at_mut(len);
+            // the chunk's spheres: up to the next chunk's first
+            let end = keys.get(w[1]).map_or(force.len() + first, |k| k.0 as usize);
+            let (f, f_rest) = force.split_at_mut(end - first);
+            let (t, t_rest) = torque.split_at_mut(end - first);
+            work.push((&keys[w[0]..w[1]], st, pu, first, f, t));
+            (states, pushes, force, torque, first) = (st_rest, pu_rest, f_rest, t_rest, end);
+        }
+        let step = |(keys, st, pu, first, f, t): (_, _, _, usize, _, _)| {
+            scene.step(keys, st, pu, first, f, t)
+        };
+        if chunks > 1 {
+            work.into_par_iter().for_each(step);
+        } else {
+            work.into_iter().for_each(step);
+        }
+        let mut wall_force = [V3::zeros(); 6];
+        for (key, push) in self.wall_keys.iter().zip(&self.wall_push) {
+            let w = &mut wall_force[key.1 as usize];
+            match *push {
+                OnWall::None => {}
+                OnWall::Axis(axis, f) => w[axis] += f,
+                OnWall::Full(f) => *w += f,
             }
         }
         for (w, f) in self.walls.iter_mut().zip(wall_force) {
@@ -989,6 +1012,83 @@ impl Dem {
         self.max_move = max_move;
         if 2.0 * max_move >= self.skin || max_move + wall_move >= self.skin {
             self.needs_rebuild = true;
+        }
+    }
+}
+
+/// Chunks of the sphere–wall contacts on the parallel path (a few per core).
+const WALL_CHUNKS: usize = 4;
+
+/// What one sphere–wall contact puts on its wall at a step.
+#[derive(Clone, Copy, Debug)]
+enum OnWall {
+    None,
+    /// A frictionless wall: `f` along `axis` only.
+    Axis(usize, f64),
+    Full(V3),
+}
+
+/// What the sphere–wall contacts read.
+struct WallScene<'a> {
+    pos: &'a [V3],
+    vel: &'a [V3],
+    ang_vel: &'a [V3],
+    radius: &'a [f64],
+    planes: [WallPlane; 6],
+    sphere_material: FrictMat,
+    wall_material: FrictMat,
+    dt: f64,
+}
+
+impl WallScene<'_> {
+    /// One step of the sphere–wall contacts `keys` (sorted by sphere; `states`, `pushes`
+    /// alongside): each one's force and torque go on its sphere i (`force[i − first]`,
+    /// `torque[i − first]`), and its force on its wall into its push.
+    fn step(
+        &self,
+        keys: &[(u32, u8)],
+        states: &mut [ContactState],
+        pushes: &mut [OnWall],
+        first: usize,
+        force: &mut [V3],
+        torque: &mut [V3],
+    ) {
+        let (ms, mw) = (self.sphere_material, self.wall_material);
+        let (pos, radius) = (self.pos, self.radius);
+        let new_wall_frictionless = ms.friction_angle.min(mw.friction_angle) == 0.0;
+        for ((key, state), push) in keys.iter().zip(states).zip(pushes) {
+            *push = OnWall::None;
+            let i = key.0 as usize;
+            let plane = &self.planes[key.1 as usize];
+            let new_phys = || contact_physics(&mw, radius[i], &ms, radius[i]);
+            let frictionless = if state.active {
+                state.phys.tan_phi == 0.0
+            } else {
+                new_wall_frictionless
+            };
+            if frictionless {
+                // Yade's frictionless walls: force along the wall's axis only, no torque
+                if let Some(f) =
+                    wall_sphere_frictionless_step(state, plane, &pos[i], radius[i], new_phys)
+                {
+                    force[i - first][plane.axis] -= f;
+                    *push = OnWall::Axis(plane.axis, f);
+                }
+                continue;
+            }
+            let k = Kinematics {
+                vel: self.vel[i],
+                ang_vel: self.ang_vel[i],
+            };
+            let g = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, self.dt, true);
+            let Some(g) = g else {
+                continue;
+            };
+            if let Some(c) = cundall_strack(state, &g, new_phys) {
+                force[i - first] -= c.force;
+                torque[i - first] += c.torque2;
+                *push = OnWall::Full(c.force);
+            }
         }
     }
 }
