@@ -172,30 +172,51 @@ fn same_seed_gives_the_same_packing_bit_for_bit() {
     assert_ne!(a, c);
 }
 
+/// A DEM scene of `packing` in `bbox` with these walls and parallel threshold, run by `f` on a
+/// pool of `threads` threads.
+fn on_pool<T: Send>(
+    threads: usize,
+    (packing, bbox): (&Packing, &Aabb),
+    wall: FrictMat,
+    parallel_min_spheres: usize,
+    f: impl FnOnce(Dem) -> T + Send,
+) -> T {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let dem = Dem::new(
+            packing,
+            bbox,
+            FrictMat::default(),
+            wall,
+            DemParams {
+                parallel_min_spheres,
+                ..DemParams::default()
+            },
+        )
+        .unwrap();
+        f(dem)
+    })
+}
+
 #[test]
 fn parallel_results_do_not_depend_on_the_thread_count() {
     let (packing, bbox) = small_packing(300, 5);
     let run = |threads: usize, parallel_min_spheres: usize, steps: u64| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let mut dem = Dem::new(
-                &packing,
-                &bbox,
-                FrictMat::default(),
-                FrictMat::frictionless_wall(),
-                DemParams {
-                    parallel_min_spheres,
-                    ..DemParams::default()
-                },
-            )
-            .unwrap();
-            dem.set_oedometer(1, -3e5);
-            dem.run(steps);
-            (dem.to_packing(), dem.wall_positions(), dem.forces())
-        })
+        let scene = (&packing, &bbox);
+        on_pool(
+            threads,
+            scene,
+            FrictMat::frictionless_wall(),
+            parallel_min_spheres,
+            |mut dem| {
+                dem.set_oedometer(1, -3e5);
+                dem.run(steps);
+                (dem.to_packing(), dem.wall_positions(), dem.forces())
+            },
+        )
     };
     let one = run(1, 0, 500);
     let two = run(2, 0, 500);
@@ -320,45 +341,37 @@ fn parallel_path_gives_the_serial_bits() {
     let (packing, _) = twophase::packing::read_packing(&path).unwrap();
     for wall in [FrictMat::frictionless_wall(), FrictMat::default()] {
         let run = |threads: usize, parallel_min_spheres: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                let mut dem = Dem::new(
-                    &packing,
-                    &packing.extents(),
-                    FrictMat::default(),
-                    wall,
-                    DemParams {
-                        parallel_min_spheres,
-                        ..DemParams::default()
-                    },
-                )
-                .unwrap();
-                dem.control.max_vel = 10.0;
-                dem.set_isotropic_stress(-2e5);
-                dem.run(150);
-                dem.set_contact_friction(0.2);
-                dem.set_oedometer(2, -4e5);
-                for id in (0..packing.len()).step_by(7) {
-                    dem.set_permanent_force(id, Vector3::new(1e-3, -2e-3, 5e-3));
-                    dem.set_permanent_torque(id, Vector3::new(0.0, 1e-6, -1e-6));
-                }
-                dem.run(150);
-                let contacts: Vec<_> = dem.sphere_contacts().collect();
-                let wall_contacts: Vec<_> = dem.wall_contacts().collect();
-                let wall_forces = dem.walls().map(|w| w.force);
-                (
-                    dem.to_packing(),
-                    dem.velocities(),
-                    dem.forces(),
-                    dem.torques(),
-                    contacts,
-                    wall_contacts,
-                    wall_forces,
-                )
-            })
+            let bbox = packing.extents();
+            on_pool(
+                threads,
+                (&packing, &bbox),
+                wall,
+                parallel_min_spheres,
+                |mut dem| {
+                    dem.control.max_vel = 10.0;
+                    dem.set_isotropic_stress(-2e5);
+                    dem.run(150);
+                    dem.set_contact_friction(0.2);
+                    dem.set_oedometer(2, -4e5);
+                    for id in (0..packing.len()).step_by(7) {
+                        dem.set_permanent_force(id, Vector3::new(1e-3, -2e-3, 5e-3));
+                        dem.set_permanent_torque(id, Vector3::new(0.0, 1e-6, -1e-6));
+                    }
+                    dem.run(150);
+                    let contacts: Vec<_> = dem.sphere_contacts().collect();
+                    let wall_contacts: Vec<_> = dem.wall_contacts().collect();
+                    let wall_forces = dem.walls().map(|w| w.force);
+                    (
+                        dem.to_packing(),
+                        dem.velocities(),
+                        dem.forces(),
+                        dem.torques(),
+                        contacts,
+                        wall_contacts,
+                        wall_forces,
+                    )
+                },
+            )
         };
         let serial = run(1, usize::MAX);
         assert!(serial.4.len() > 8000, "{} contacts", serial.4.len());

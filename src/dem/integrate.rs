@@ -375,35 +375,36 @@ unsafe fn integrate_lanes<L: Lanes<4>, const PERM: bool>(
             b.iter().for_each(|&b| one(b, &mut single));
             continue;
         }
-        let m = L::from_fn(|l| *s.mass.add(b[l]));
-        let mut f: Vl<L> = gather(s.force, b);
-        if PERM {
-            f = f + gather(s.perm_force, b);
-            scatter(&f, s.force, b);
-        }
-        let mut v: Vl<L> = gather(s.vel, b);
-        let a = Vl {
-            x: damp_lanes(f.x / m + g[0], v.x, half_dt, damping),
-            y: damp_lanes(f.y / m + g[1], v.y, half_dt, damping),
-            z: damp_lanes(f.z / m + g[2], v.z, half_dt, damping),
+        // one of the two motions: the sums at `sum` (plus the permanent ones at `perm`) over
+        // `inertia` (plus gravity), damped; the velocities at `vel` advanced, stored, returned
+        let advance = |sum: *mut V3, perm: *const V3, inertia: L, gravity: bool, vel: *mut V3| {
+            let mut f: Vl<L> = gather(sum, b);
+            if PERM {
+                f = f + gather(perm, b);
+                scatter(&f, sum, b);
+            }
+            let mut v: Vl<L> = gather(vel, b);
+            let acc = |f: L, k: usize| {
+                if gravity {
+                    f / inertia + g[k]
+                } else {
+                    f / inertia
+                }
+            };
+            let a = Vl {
+                x: damp_lanes(acc(f.x, 0), v.x, half_dt, damping),
+                y: damp_lanes(acc(f.y, 1), v.y, half_dt, damping),
+                z: damp_lanes(acc(f.z, 2), v.z, half_dt, damping),
+            };
+            v = v + a.scale(dt);
+            scatter(&v, vel, b);
+            v
         };
-        v = v + a.scale(dt);
-        scatter(&v, s.vel, b);
+        let m = L::from_fn(|l| *s.mass.add(b[l]));
+        let v = advance(s.force, s.perm_force, m, true, s.vel);
         max_v2 = lane_max(v.dot(&v), max_v2);
         let inertia = L::from_fn(|l| *s.inertia.add(b[l]));
-        let mut t: Vl<L> = gather(s.torque, b);
-        if PERM {
-            t = t + gather(s.perm_torque, b);
-            scatter(&t, s.torque, b);
-        }
-        let mut w: Vl<L> = gather(s.ang_vel, b);
-        let alpha = Vl {
-            x: damp_lanes(t.x / inertia, w.x, half_dt, damping),
-            y: damp_lanes(t.y / inertia, w.y, half_dt, damping),
-            z: damp_lanes(t.z / inertia, w.z, half_dt, damping),
-        };
-        w = w + alpha.scale(dt);
-        scatter(&w, s.ang_vel, b);
+        advance(s.torque, s.perm_torque, inertia, false, s.ang_vel);
         let x = gather::<L, N>(s.pos, b) + v.scale(dt);
         scatter(&x, s.pos, b);
         let d = x - gather(s.ref_pos, b);
