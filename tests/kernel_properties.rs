@@ -48,16 +48,20 @@ fn throat_with(f_max: f64) -> impl Strategy<Value = ([Vec3; 3], [f64; 3])> {
 }
 
 /// How closely two yade-profile MS-P answers for the same throat (permuted or rescaled) must
-/// agree, relative. On one closed-form branch (gap or inscribed radius): 1e-12. Yade's
-/// bisection defines its answer only to its tolerance 1e-6·r_max (a midpoint within rounding
-/// of the root can go either way), and a decision at a near-tie (ΔF(r_min) within rounding of 0
-/// or of ΔF(r_max)) can move the throat to another branch, whose answer is then the same to
-/// within that tolerance too (seen: gap vs inscribed radius 2.2e-9 apart): 1e-6.
+/// agree, relative. On the gap branch (a half-gap, well conditioned with the radii of
+/// [`throat`]): 1e-12. On the inscribed-radius branch: 1e-10 — Yade's formula eliminates the
+/// tangency point and takes the quadratic root `(−b + √(b² − 4ac)) / 2a`, whose cancellations
+/// amplify the half-ulp changes of a permutation or a decimal rescaling (seen: 1.6e-12, ~7000 ε,
+/// for a factor 0.1 on a random triangle). Yade's bisection defines its answer only to its
+/// tolerance 1e-6·r_max (a midpoint within rounding of the root can go either way), and a
+/// decision at a near-tie (ΔF(r_min) within rounding of 0 or of ΔF(r_max)) can move the throat
+/// to another branch, whose answer is then the same to within that tolerance too (seen: gap vs
+/// inscribed radius 2.2e-9 apart): 1e-6.
 fn msp_bound(a: &Msp, b: &Msp) -> f64 {
-    if a.branch == b.branch && a.branch != MspBranch::Bisect {
-        1e-12
-    } else {
-        1e-6
+    match (a.branch, b.branch) {
+        (MspBranch::Gap, MspBranch::Gap) => 1e-12,
+        (MspBranch::Rmax, MspBranch::Rmax) => 1e-10,
+        _ => 1e-6,
     }
 }
 
