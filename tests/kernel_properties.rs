@@ -102,14 +102,27 @@ proptest! {
         // for a negative inscribed radius: its quadratic's root can be negative for small
         // spheres far apart) do not enter, and powers of two scale every floating-point
         // operation exactly: bitwise.
-        prop_assume!(inscribed_radius_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]) > 0.0);
+        let inscribed = inscribed_radius_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+        prop_assume!(inscribed > 0.0);
         let s = 2f64.powi(k);
         let m = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
         let sc = |x: f64| x * s;
         let q = p.map(|c| c.map(sc));
         let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
         prop_assert_eq!(got.radius, m.radius * s);
-        // Decimal factors round: within `msp_bound`.
+        // Decimal factors round: within `msp_bound`, where Yade's quadratic is well conditioned.
+        // An inscribed radius beyond the longest edge comes from its leading coefficient near 0
+        // (seen: 2.7e6 for a unit triangle), where rounding moves the root by ~ε/|a| (3e-10
+        // seen for a factor 10): no closeness to claim there.
+        let longest = (0..3)
+            .map(|i| {
+                let (a, b) = (&p[i], &p[(i + 1) % 3]);
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        if m.branch == MspBranch::Rmax && inscribed > longest {
+            return Ok(());
+        }
         let s = 10f64.powi(d);
         let q = p.map(|c| c.map(|x| x * s));
         let got = msp_yade(&q[0], r[0] * s, &q[1], r[1] * s, &q[2], r[2] * s);
