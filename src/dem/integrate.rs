@@ -7,7 +7,9 @@
 //! neighbour lists need (displacement since the last rebuild, speed); the walls, the time step
 //! and the neighbour lists are the engine's.
 
-use super::lanes::{has_avx, Lanes, Vl, F4};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::has_avx;
+use super::lanes::{Lanes, Vl, F4};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -147,7 +149,8 @@ unsafe fn scatter<L: Lanes<N>, const N: usize>(v: &Vl<L>, a: *mut V3, b: [usize;
     }
 }
 
-/// `max_of_non_nan` on lanes: `x` where `x > m`, else `m` (a NaN `x` is passed over).
+/// A running maximum on lanes: `x` where `x > m`, else `m` (a NaN `x` is passed over, as
+/// `f64::max` does).
 #[inline(always)]
 fn lane_max<L: Lanes<N>, const N: usize>(x: L, m: L) -> L {
     L::select(x.gt(m), x, m)
@@ -319,7 +322,7 @@ unsafe fn integrate_flat<const PERM: bool>(
         store(s.vel, b, &v);
         store(s.ang_vel, b, &w);
         store(s.pos, b, &x);
-        // maxpd keeps its second operand when the first is NaN, as max_of_non_nan
+        // maxpd keeps its second operand when the first is NaN (as `lane_max`)
         max_v2 = _mm256_max_pd(norms(&v), max_v2);
         max_dx2 = _mm256_max_pd(norms(&d), max_dx2);
         b += 4;
