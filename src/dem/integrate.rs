@@ -123,24 +123,10 @@ fn damp_lanes<L: Lanes<N>, const N: usize>(a: L, v: L, half_dt: L, damping: L) -
     a * (L::splat(1.0) + term)
 }
 
-/// Lane k from `a[b[k]]`.
-///
-/// # Safety
-/// `a` must be valid for the elements `b`.
-#[inline(always)]
-unsafe fn gather<L: Lanes<N>, const N: usize>(a: *const V3, b: [usize; N]) -> Vl<L> {
-    let p = |l: usize| &*a.add(b[l]);
-    Vl {
-        x: L::from_fn(|l| p(l).x),
-        y: L::from_fn(|l| p(l).y),
-        z: L::from_fn(|l| p(l).z),
-    }
-}
-
 /// `a[b[k]]` from lane k.
 ///
 /// # Safety
-/// As [`gather`].
+/// `a` must be valid for the elements `b`.
 #[inline(always)]
 unsafe fn scatter<L: Lanes<N>, const N: usize>(v: &Vl<L>, a: *mut V3, b: [usize; N]) {
     let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());
@@ -381,12 +367,12 @@ unsafe fn integrate_lanes<L: Lanes<4>, const PERM: bool>(
         // one of the two motions: the sums at `sum` (plus the permanent ones at `perm`) over
         // `inertia` (plus gravity), damped; the velocities at `vel` advanced, stored, returned
         let advance = |sum: *mut V3, perm: *const V3, inertia: L, gravity: bool, vel: *mut V3| {
-            let mut f: Vl<L> = gather(sum, b);
+            let mut f: Vl<L> = Vl::gather(sum, b);
             if PERM {
-                f = f + gather(perm, b);
+                f = f + Vl::gather(perm, b);
                 scatter(&f, sum, b);
             }
-            let mut v: Vl<L> = gather(vel, b);
+            let mut v: Vl<L> = Vl::gather(vel, b);
             let acc = |f: L, k: usize| {
                 if gravity {
                     f / inertia + g[k]
@@ -408,9 +394,9 @@ unsafe fn integrate_lanes<L: Lanes<4>, const PERM: bool>(
         max_v2 = lane_max(v.dot(&v), max_v2);
         let inertia = L::from_fn(|l| *s.inertia.add(b[l]));
         advance(s.torque, s.perm_torque, inertia, false, s.ang_vel);
-        let x = gather::<L, N>(s.pos, b) + v.scale(dt);
+        let x = Vl::gather(s.pos, b) + v.scale(dt);
         scatter(&x, s.pos, b);
-        let d = x - gather(s.ref_pos, b);
+        let d = x - Vl::gather(s.ref_pos, b);
         max_dx2 = lane_max(d.dot(&d), max_dx2);
     }
     while k < hi {

@@ -425,6 +425,25 @@ pub(crate) struct Vl<L> {
     pub z: L,
 }
 
+impl<L> Vl<L> {
+    /// Lane k from the 3-vector `a[idx[k]]`.
+    ///
+    /// # Safety
+    /// `a` must be valid for the elements `idx`.
+    #[inline(always)]
+    pub unsafe fn gather<const N: usize>(a: *const nalgebra::Vector3<f64>, idx: [usize; N]) -> Self
+    where
+        L: Lanes<N>,
+    {
+        let p = |k: usize| &*a.add(idx[k]);
+        Vl {
+            x: L::from_fn(|k| p(k).x),
+            y: L::from_fn(|k| p(k).y),
+            z: L::from_fn(|k| p(k).z),
+        }
+    }
+}
+
 impl<L: Copy + Add<Output = L> + Sub<Output = L> + Mul<Output = L>> Vl<L> {
     /// `self × o`, each component `a·b − c·d` as the scalar code writes it.
     #[inline(always)]

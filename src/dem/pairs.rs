@@ -131,20 +131,6 @@ impl<'a> Bodies<'a> {
     }
 }
 
-/// Lane k from `a[idx[k]]`.
-///
-/// # Safety
-/// Every index must be in bounds.
-#[inline(always)]
-unsafe fn gather<L: Lanes<N>, const N: usize>(a: &[V3], idx: [usize; N]) -> Vl<L> {
-    let p = |k: usize| a.get_unchecked(idx[k]);
-    Vl {
-        x: L::from_fn(|k| p(k).x),
-        y: L::from_fn(|k| p(k).y),
-        z: L::from_fn(|k| p(k).z),
-    }
-}
-
 /// Forces of `N` contacts, one per lane.
 struct LaneForces<L> {
     /// Force on sphere i.
@@ -218,8 +204,8 @@ unsafe fn contact_lanes<L: Lanes<N>, const N: usize>(
         y: L::from_fn(|l| s(l).shear[1]),
         z: L::from_fn(|l| s(l).shear[2]),
     };
-    let x1: Vl<L> = gather(b.pos, ii);
-    let x2: Vl<L> = gather(b.pos, jj);
+    let x1: Vl<L> = Vl::gather(b.pos.as_ptr(), ii);
+    let x2: Vl<L> = Vl::gather(b.pos.as_ptr(), jj);
     let r1 = L::from_fn(|l| *b.radius.get_unchecked(ii[l]));
     let r2 = L::from_fn(|l| *b.radius.get_unchecked(jj[l]));
     let branch = x2 - x1;
@@ -231,8 +217,8 @@ unsafe fn contact_lanes<L: Lanes<N>, const N: usize>(
     let normal_force = n.scale(fn_mag);
     // the stored shear force, rotated with the contact plane: Fs −= Fs × (o × n), then
     // Fs −= Fs × (½ dt (o·(ω1 + ω2)) o), o the normal of the last step
-    let w1: Vl<L> = gather(b.ang_vel, ii);
-    let w2: Vl<L> = gather(b.ang_vel, jj);
+    let w1: Vl<L> = Vl::gather(b.ang_vel.as_ptr(), ii);
+    let w2: Vl<L> = Vl::gather(b.ang_vel.as_ptr(), jj);
     let orthonormal = o.cross(&n);
     let angle = L::splat(dt * 0.5) * o.dot(&(w1 + w2));
     let twist = o.scale(angle);
@@ -241,8 +227,8 @@ unsafe fn contact_lanes<L: Lanes<N>, const N: usize>(
     // ratcheting-free relative velocity: α (v2 − v1) + ω2 × (−r2 n) − ω1 × (r1 n), written
     // α (v2 − v1) + n × (r1 ω1 + r2 ω2), tangential
     let alpha = (r1 + r2) * inv;
-    let v1: Vl<L> = gather(b.vel, ii);
-    let v2: Vl<L> = gather(b.vel, jj);
+    let v1: Vl<L> = Vl::gather(b.vel.as_ptr(), ii);
+    let v2: Vl<L> = Vl::gather(b.vel.as_ptr(), jj);
     let mut rel = (v2 - v1).scale(alpha) + n.cross(&(w1.scale(r1) + w2.scale(r2)));
     rel = rel - n.scale(n.dot(&rel));
     shear = shear - rel.scale(L::splat(dt) * ks_);
