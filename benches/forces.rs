@@ -10,7 +10,8 @@ mod common;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::time::Duration;
 use twophase::drainage::{drain_stepped, Rules};
-use twophase::forces::{phase_state, ContactLines, ExactForces, ExactOptions, Gauge, YadeForces};
+use twophase::forces::{phase_state, ExactForces, ExactOptions, Gauge, YadeForces};
+use twophase::profile::ContactLines;
 
 fn bench_forces(c: &mut Criterion) {
     let mut group = c.benchmark_group("forces");

@@ -15,7 +15,7 @@ mkdir -p "$OUT"
 root=$(pwd)
 scene() { # profile contact_lines dir
   case "$3" in /*) dir=$3 ;; *) dir=$root/$3 ;; esac
-  sed "s/profile = \"yade\"/profile = \"$1\"/; s|confining_stress = 1e5|confining_stress = 1e5\ncontact_lines = \"$2\"|; s|\"../reference-data|\"$root/reference-data|; s|dir = .*|dir = \"$dir\"|; s|^force_steps = .*|force_steps = [0, 50, 149]|" scenes/coupled-n1000.toml
+  sed "s/profile = \"yade\"/profile = \"$1\"/; s|^\[deformation\]|[forces]\ncontact_lines = \"$2\"\n\n[deformation]|; s|\"../reference-data|\"$root/reference-data|; s|dir = .*|dir = \"$dir\"|; s|^force_steps = .*|force_steps = [0, 50, 149]|" scenes/coupled-n1000.toml
 }
 scene yade msp "$OUT/rust-yade" > "$OUT/rust-yade.toml"
 scene exact msp "$OUT/rust-exact" > "$OUT/rust-exact.toml"

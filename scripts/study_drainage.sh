@@ -33,6 +33,7 @@ body_radius = "yade-scan"
 msp_solver = "yade-bisection"
 wall_throats = "inscribed-huge-spheres"
 wall_volume_constants = "yade-literal"
+solid_volume = "yade-far-centres"
 [output]
 plots = false
 events = false

@@ -16,20 +16,14 @@
 //! has after the same pc history — there is no phase transfer between meshes to get wrong);
 //! its states are used until the next rebuild.
 //!
-//! This module owns the loop and its knobs ([`CouplingParams`]); the stages it calls (network,
-//! drainage, forces, DEM) know nothing of each other.
+//! This module owns the loop and its knobs ([`CouplingParams`]); each mesh comes from
+//! [`Method`] (network → drainage → force model), the skeleton's response from the DEM, and
+//! neither knows of the other.
 
 use crate::dem::{Dem, DemError, DemParams, Equilibrium, FrictMat, WallMode};
-use crate::drainage::{
-    drain, Drainage, DrainageError, DrainageNetwork, Normalisation, Rules, ScheduleSpec,
-};
-use crate::forces::{
-    phase_state, BodyForces, ContactLines, ExactForces, ExactOptions, ForcesError, Gauge,
-    YadeForces,
-};
-use crate::network::{build_network, NetworkError, PoreNetwork, ReservoirFaces};
+use crate::forces::BodyForces;
+use crate::method::{DrainedNetwork, Method, MethodError};
 use crate::packing::Packing;
-use crate::profile::{NetworkOptions, Profile};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -55,15 +49,8 @@ pub struct CouplingParams {
     /// Equilibrium after each pc step: the example runs 1000 iterations at a time until the
     /// unbalanced force is below 0.01 (in practice every step stops at the first check).
     pub step_equilibrium: Equilibrium,
-    /// Gauge of the pressures that make the forces (the example's: P_w = −pc, P_n = 0). It
-    /// matters: the top wall is stress-controlled and feels the pressure on its face.
-    pub gauge: Gauge,
     /// Rebuild the triangulation every this many steps (0: never, one-way coupling).
     pub rebuild_every: usize,
-    /// Exact profile: how the interfacial tension acts (`msp`: the MS-P contact loop, normal
-    /// and in-plane; `msp-normal-only`; `solid-lines`: no contact-line model, the jump on the
-    /// interface shared by the solid lines as Yade's pressure terms do).
-    pub contact_lines: ContactLines,
 }
 
 impl Default for CouplingParams {
@@ -87,9 +74,7 @@ impl Default for CouplingParams {
                 check_interval: 1000,
                 max_iterations: 5_000_000,
             },
-            gauge: Gauge::YadeExample,
             rebuild_every: 0,
-            contact_lines: ContactLines::Msp,
         }
     }
 }
@@ -99,12 +84,8 @@ impl Default for CouplingParams {
 pub enum CouplingError {
     #[error("DEM: {0}")]
     Dem(#[from] DemError),
-    #[error("network: {0}")]
-    Network(#[from] NetworkError),
-    #[error("drainage: {0}")]
-    Drainage(#[from] DrainageError),
-    #[error("forces: {0}")]
-    Forces(#[from] ForcesError),
+    #[error(transparent)]
+    Method(#[from] MethodError),
 }
 
 /// One pc step of the coupled run.
@@ -122,20 +103,11 @@ pub struct CoupledStep {
     pub rebuilt: bool,
 }
 
-/// The network of a coupled run with its drainage.
-pub struct Mesh {
-    pub network: PoreNetwork,
-    pub input: DrainageNetwork,
-    pub drainage: Drainage,
-}
-
 /// What the skeleton did in a coupled run.
 pub struct CoupledOutcome {
     /// The positions the (first) network was built from.
     pub start: Packing,
     pub steps: Vec<CoupledStep>,
-    /// Forces at the requested steps, as (step, forces).
-    pub forces: Vec<(usize, BodyForces)>,
     /// strain[1] and top stress when drainage starts.
     pub strain_reference: f64,
     pub stress_reference: f64,
@@ -146,7 +118,9 @@ pub struct CoupledOutcome {
 /// What a coupled run produced: the mesh in use at the end (the first one without rebuilds)
 /// and the skeleton's response.
 pub struct CoupledRun {
-    pub mesh: Mesh,
+    pub drained: DrainedNetwork,
+    /// Forces at the requested steps, as (step, forces).
+    pub forces: Vec<(usize, BodyForces)>,
     pub outcome: CoupledOutcome,
 }
 
@@ -167,102 +141,6 @@ pub struct CouplingTimings {
     pub dem_iterations: u64,
 }
 
-/// The fluid-force evaluator of a profile.
-enum ForceModel {
-    Yade(YadeForces),
-    Exact(Box<ExactForces>, ExactOptions),
-}
-
-impl ForceModel {
-    fn new(
-        profile: Profile,
-        net: &PoreNetwork,
-        packing: &Packing,
-        gamma: f64,
-        contact_lines: ContactLines,
-    ) -> Result<Self, ForcesError> {
-        Ok(match profile {
-            Profile::Yade => ForceModel::Yade(YadeForces::new(net, packing)?),
-            Profile::Exact => ForceModel::Exact(
-                Box::new(ExactForces::new(net, packing)?),
-                ExactOptions {
-                    surface_tension: gamma,
-                    contact_lines,
-                },
-            ),
-        })
-    }
-
-    fn forces(
-        &self,
-        input: &DrainageNetwork,
-        drainage: &Drainage,
-        step: usize,
-        gauge: Gauge,
-    ) -> Result<BodyForces, ForcesError> {
-        let state = phase_state(input, &drainage.result, step, gauge);
-        match self {
-            ForceModel::Yade(m) => m.forces(&state.pressure),
-            ForceModel::Exact(m, o) => Ok(m.forces(&state, o)?.forces),
-        }
-    }
-}
-
-/// What drainage the coupled run does (the scene's drainage part).
-pub struct DrainageSetup<'a> {
-    pub profile: Profile,
-    pub options: NetworkOptions,
-    pub faces: ReservoirFaces,
-    pub body_criterion: bool,
-    pub rules: Rules,
-    /// Must resolve to a schedule (a list), not `Events`.
-    pub spec: &'a ScheduleSpec,
-    pub norm: Normalisation,
-    pub surface_tension: f64,
-    /// Turns a network into the drainage input (the pipeline's `drainage_input`).
-    pub to_input: &'a dyn Fn(&PoreNetwork) -> DrainageNetwork,
-}
-
-impl DrainageSetup<'_> {
-    /// One mesh of the coupled run from the positions `packing`: network, drainage over the
-    /// whole schedule, and the force evaluator; adds the times to `timings`.
-    fn mesh(
-        &self,
-        packing: &Packing,
-        contact_lines: ContactLines,
-        timings: &mut CouplingTimings,
-    ) -> Result<(Mesh, ForceModel), CouplingError> {
-        let t = Instant::now();
-        let network = build_network(
-            packing,
-            None,
-            &self.options,
-            self.faces,
-            self.body_criterion,
-        )?;
-        let input = (self.to_input)(&network);
-        let drainage = drain(&input, self.profile, self.rules, self.spec, self.norm)?;
-        timings.mesh_s += t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let model = ForceModel::new(
-            self.profile,
-            &network,
-            packing,
-            self.surface_tension,
-            contact_lines,
-        )?;
-        timings.forces_precompute_s += t.elapsed().as_secs_f64();
-        Ok((
-            Mesh {
-                network,
-                input,
-                drainage,
-            },
-            model,
-        ))
-    }
-}
-
 /// The steps whose forces the protocol records by default.
 pub const DEFAULT_FORCE_STEPS: [usize; 9] = [0, 40, 45, 50, 55, 60, 80, 100, 149];
 
@@ -270,7 +148,7 @@ pub const DEFAULT_FORCE_STEPS: [usize; 9] = [0, 40, 45, 50, 55, 60, 80, 100, 149
 /// `force_steps`. `progress` is called after every pc step with (steps done, number of steps).
 pub fn coupled_drainage(
     packing: &Packing,
-    setup: &DrainageSetup,
+    method: &Method,
     params: &CouplingParams,
     force_steps: &[usize],
     progress: &mut dyn FnMut(usize, usize),
@@ -293,7 +171,7 @@ pub fn coupled_drainage(
     // The loading axis is the reservoirs' axis (y in the example): its max wall is the
     // stress-controlled top, its min wall the fixed bottom.
     dem.reset_strain_reference();
-    let axis = setup.faces.wetting / 2;
+    let axis = method.faces.wetting / 2;
     for k in 0..6 {
         let mode = if k / 2 != axis {
             WallMode::StrainRate(0.0)
@@ -310,19 +188,33 @@ pub fn coupled_drainage(
     let stress_reference = dem.wall_stress(top_wall);
     timings.stabilisation_s = t.elapsed().as_secs_f64();
 
+    // One mesh of the run from the current positions: network and drainage over the whole
+    // schedule, then the force evaluator.
+    let mesh = |positions: &Packing, timings: &mut CouplingTimings| {
+        let t = Instant::now();
+        let drained = method.drained_network(positions)?;
+        timings.mesh_s += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let model = method.force_model(&drained, positions)?;
+        timings.forces_precompute_s += t.elapsed().as_secs_f64();
+        Ok::<_, MethodError>((drained, model))
+    };
     let start = dem.to_packing();
-    let (mut mesh, mut model) = setup.mesh(&start, params.contact_lines, &mut timings)?;
+    let (mut drained, mut model) = mesh(&start, &mut timings)?;
 
-    let n_steps = mesh.drainage.result.wrc.len();
+    let n_steps = drained.drainage.result.wrc.len();
     let mut steps = Vec::with_capacity(n_steps);
     let mut forces = Vec::new();
     for k in 0..n_steps {
         let rebuilt = params.rebuild_every > 0 && k > 0 && k % params.rebuild_every == 0;
         if rebuilt {
-            (mesh, model) = setup.mesh(&dem.to_packing(), params.contact_lines, &mut timings)?;
+            (drained, model) = mesh(&dem.to_packing(), &mut timings)?;
         }
         let t = Instant::now();
-        let f = model.forces(&mesh.input, &mesh.drainage, k, params.gauge)?;
+        let f = model
+            .forces(&drained.input, &drained.drainage.result, k, method.gauge)
+            .map_err(MethodError::from)?
+            .forces;
         timings.forces_s += t.elapsed().as_secs_f64();
         for (id, v) in f.force.iter().enumerate() {
             dem.set_permanent_force(id, Vector3::new(v[0], v[1], v[2]));
@@ -348,11 +240,11 @@ pub fn coupled_drainage(
     timings.dem_neighbors_s = z.neighbors.as_secs_f64();
     timings.dem_iterations = dem.iteration();
     Ok(CoupledRun {
-        mesh,
+        drained,
+        forces,
         outcome: CoupledOutcome {
             start,
             steps,
-            forces,
             strain_reference,
             stress_reference,
             stabilisation_iterations: iso.iterations,

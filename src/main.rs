@@ -3,16 +3,12 @@
 
 use anyhow::{bail, Context};
 use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
-use twophase::drainage::{self, generic, Normalisation, PoreKeys, Rules, ScheduleSpec};
+use twophase::drainage::{Normalisation, Rules, ScheduleSpec};
 use twophase::network::ReservoirFaces;
-use twophase::profile::{NetworkOptions, Profile};
-use twophase::scene::{
-    LengthSpec, NamedLength, NormalisationSection, OutputSection, ProfileChoice, Scene,
-    ScheduleSection,
-};
+use twophase::profile::Profile;
+use twophase::scene::{LengthSpec, NamedLength, ProfileChoice, Scene, ScheduleSetting};
 
 #[derive(Parser)]
 #[command(name = "twophase", version, about)]
@@ -236,14 +232,8 @@ fn print_scene_run(run: &twophase::pipeline::SceneRun) {
 }
 
 fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
-    let options = NetworkOptions::for_profile(a.profile);
-    let job = twophase::pipeline::network_job(
-        &a.packing,
-        &a.out,
-        a.profile,
-        &options,
-        ReservoirFaces::default(),
-    )?;
+    let job =
+        twophase::pipeline::network_job(&a.packing, &a.out, a.profile, ReservoirFaces::default())?;
     for w in &job.warnings {
         eprintln!("warning: {}: {w}", a.packing.display());
     }
@@ -277,7 +267,7 @@ fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `twophase drain --packing`: a scene built from the flags.
+/// `twophase drain --packing`: the scene the flags describe, checked as a scene file is.
 fn drain_packing(args: &DrainArgs, packing: PathBuf) -> anyhow::Result<ExitCode> {
     let length = match args.length.as_deref() {
         None | Some("number-mean-diameter") => LengthSpec::Named(NamedLength::NumberMeanDiameter),
@@ -286,51 +276,28 @@ fn drain_packing(args: &DrainArgs, packing: PathBuf) -> anyhow::Result<ExitCode>
             format!("--length {v:?}: a number, number-mean-diameter or yade-example")
         })?),
     };
-    let schedule = match &args.schedule {
-        ScheduleSpec::Events => ScheduleSection {
-            events: true,
-            ..Default::default()
-        },
-        ScheduleSpec::Pressures(p) => ScheduleSection {
-            pc: Some(p.clone()),
-            ..Default::default()
-        },
-        ScheduleSpec::Arange { start, step, end } => ScheduleSection {
-            start: Some(*start),
-            step: Some(*step),
-            end: Some(*end),
-            ..Default::default()
-        },
-    };
-    let text = toml::to_string(&Scene {
+    let mut scene = Scene::new(
         packing,
-        profile: args.profile.unwrap_or(ProfileChoice::Yade),
-        surface_tension: args.surface_tension.unwrap_or(0.0728),
-        trapping: !args.no_trapping,
-        body_criterion: !args.no_body_criterion,
-        reservoirs: Default::default(),
-        normalisation: NormalisationSection { length },
-        schedule,
-        network: Default::default(),
-        output: OutputSection::default(),
-        deformation: None,
-    })?;
-    // Through the TOML reader, so the flags get exactly a scene file's validation.
-    let scene = Scene::from_toml(&text, std::path::Path::new("<command line>"))?;
+        ScheduleSetting::new(args.schedule.clone(), None)
+            .map_err(|e| anyhow::anyhow!("--schedule: {e}"))?,
+    );
+    scene.profile = args.profile.unwrap_or(ProfileChoice::Yade);
+    scene.surface_tension = args.surface_tension.unwrap_or(0.0728);
+    scene.trapping = !args.no_trapping;
+    scene.body_criterion = !args.no_body_criterion;
+    scene.normalisation.length = length;
+    scene.validate(Path::new("<command line>"))?;
     print_scene_run(&twophase::pipeline::run_scene(&scene, None, &args.out)?);
     Ok(ExitCode::SUCCESS)
 }
 
-/// `twophase drain --network`: read, drain, render every table, then write each file atomically.
+/// `twophase drain --network`.
 fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
-    let t0 = Instant::now();
     let profile = match args.profile {
         None | Some(ProfileChoice::Exact) => Profile::Exact,
         Some(ProfileChoice::Yade) => Profile::Yade,
         Some(ProfileChoice::Both) => bail!("--profile both is for packings only"),
     };
-    let g = generic::read_generic(&dir)?;
-    let net = &g.network;
     let rules = Rules {
         trapping: !args.no_trapping,
         ..match args.convention {
@@ -338,86 +305,40 @@ fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
             Convention::Openpnm => Rules::OPENPNM,
         }
     };
-    if rules.trapping && !net.touches_w.iter().any(|&o| o) {
-        bail!(
-            "{}: no pore has is_outlet set: trapping needs an outlet (or pass --no-trapping)",
-            dir.join("pores.csv").display()
-        );
-    }
     let length = match args.length.as_deref() {
         None => 1.0,
         Some(v) => v
             .parse()
             .with_context(|| format!("--length {v:?}: generic networks take a number"))?,
     };
-    let norm = Normalisation {
-        surface_tension: args.surface_tension.unwrap_or(1.0),
-        length,
+    let job = twophase::pipeline::GenericDrainage {
+        network: &dir,
+        profile,
+        convention: match args.convention {
+            Convention::Twophase => "twophase",
+            Convention::Openpnm => "openpnm",
+        },
+        rules,
+        schedule: &args.schedule,
+        norm: Normalisation {
+            surface_tension: args.surface_tension.unwrap_or(1.0),
+            length,
+        },
     };
-    let t_read = t0.elapsed();
-    let d = drainage::drain(net, profile, rules, &args.schedule, norm)?;
-    let t_drain = t0.elapsed() - t_read;
-
-    let keys = PoreKeys::Ids(&g.pore_ids);
-    let mut staged = twophase::output::Staged::new();
-    staged.add("wrc.csv", drainage::wrc_csv(&d.result));
-    staged.add(
-        "pore_states.csv",
-        drainage::pore_states_csv(keys, &d.result)?,
-    );
-    if let Some(ev) = &d.events {
-        staged.add("events.csv", drainage::events_csv(keys, ev)?);
-        staged.add("pore_events.csv", drainage::pore_events_csv(keys, ev)?);
-    }
-    let last = d.result.wrc.last();
-    let run_json = serde_json::json!({
-        "program": "twophase",
-        "version": env!("CARGO_PKG_VERSION"),
-        "profile": profile.name(),
-        "network": dir.display().to_string(),
-        "convention": format!("{:?}", args.convention).to_lowercase(),
-        "rules": {"criterion": format!("{:?}", rules.criterion), "trapping": rules.trapping,
-                  "w_reservoir_passable": rules.w_reservoir_passable},
-        "normalisation": {"surface_tension": norm.surface_tension, "length": norm.length},
-        "schedule": format!("{:?}", args.schedule),
-        "command": twophase::output::command_line(),
-        "date": twophase::output::utc_now(),
-        "counts": {"pores": net.n_pores(), "throats": net.n_throats(), "steps": d.result.wrc.len(),
-                   "events": d.events.as_ref().map(|e| e.events.len())},
-        "final": last.map(|w| serde_json::json!({"pc": w.pc, "sw": w.sw, "n_drained": w.n_drained, "n_trapped": w.n_trapped})),
-        "timings": {"read_s": t_read.as_secs_f64(), "drainage_s": t_drain.as_secs_f64()},
-    });
-    staged.add("run.json", serde_json::to_string_pretty(&run_json)?);
-    staged
-        .commit(&args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    // The WRC figure (a missing font is only a warning here: the tables are the result).
-    let curve = twophase::plot::Curve {
-        label: format!("{} profile", profile.name()),
-        points: d.result.wrc.iter().map(|w| (w.sw, w.pc_norm)).collect(),
-    };
-    let fig = twophase::plot::Figure {
-        title: "Water retention",
-        x_label: "wetting saturation sw",
-        y_label: "normalised capillary pressure pc·L/γ",
-        curves: std::slice::from_ref(&curve),
-    };
-    if let Err(e) = twophase::plot::draw(&args.out.join("wrc"), &fig) {
-        eprintln!("warning: {e}");
-    }
-
+    let run = twophase::pipeline::generic_drainage_job(&job, &args.out)?;
+    let last = run.drainage.result.wrc.last();
     println!(
         "drained {} pores / {} throats ({} profile, {:?} convention): {} steps, final sw {}, {} drained, {} trapped; read {:.3} s, drainage {:.3} s",
-        net.n_pores(),
-        net.n_throats(),
+        run.n_pores,
+        run.n_throats,
         profile.name(),
         args.convention,
-        d.result.wrc.len(),
+        run.drainage.result.wrc.len(),
         last.map(|w| w.sw).unwrap_or(1.0),
         last.map(|w| w.n_drained).unwrap_or(0),
         last.map(|w| w.n_trapped).unwrap_or(0),
-        t_read.as_secs_f64(),
-        t_drain.as_secs_f64(),
+        run.read_s,
+        run.drainage_s,
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -1,5 +1,10 @@
 //! Fidelity profiles: `yade` reproduces Yade 2023.02a pore by pore, quirks included; `exact`
-//! does the method right. Every difference between them is one named switch here.
+//! does the method right. Every difference between them is one named switch here, grouped by
+//! the stage that reads it ([`NetworkOptions`], [`DrainageOptions`], [`ForceOptions`]).
+//!
+//! This is the only module that turns a [`Profile`] into behaviour: stages read their switches,
+//! never the profile's name. A scene may override single switches (`[network]`, `[drainage]`,
+//! `[forces]`).
 
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +23,23 @@ impl Profile {
             Profile::Exact => "exact",
         }
     }
+
+    /// Every switch of the profile.
+    pub fn options(self) -> ProfileOptions {
+        ProfileOptions {
+            network: NetworkOptions::for_profile(self),
+            drainage: DrainageOptions::for_profile(self),
+            forces: ForceOptions::for_profile(self),
+        }
+    }
+}
+
+/// The switches of one run, by stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ProfileOptions {
+    pub network: NetworkOptions,
+    pub drainage: DrainageOptions,
+    pub forces: ForceOptions,
 }
 
 /// How the pore-body (inscribed sphere) radius is computed.
@@ -69,6 +91,17 @@ pub enum WallVolumeConstants {
     Exact,
 }
 
+/// The solid angles of the sphere sectors inside a cell with wall vertices (its solid volume).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolidVolumeMethod {
+    /// Yade's `volumeSolidPore`: the sector towards the far fictitious wall centres, solid
+    /// angle with `atan` (spec §2.2).
+    YadeFarCentres,
+    /// The sector bounded by the wall planes (their normals), solid angle with `atan2`.
+    WallPlanes,
+}
+
 /// Every network switch; a profile is a set of defaults for these.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -77,6 +110,7 @@ pub struct NetworkOptions {
     pub msp_solver: MspSolver,
     pub wall_throats: WallThroatMethod,
     pub wall_volume_constants: WallVolumeConstants,
+    pub solid_volume: SolidVolumeMethod,
 }
 
 impl NetworkOptions {
@@ -87,13 +121,91 @@ impl NetworkOptions {
                 msp_solver: MspSolver::YadeBisection,
                 wall_throats: WallThroatMethod::InscribedHugeSpheres,
                 wall_volume_constants: WallVolumeConstants::YadeLiteral,
+                solid_volume: SolidVolumeMethod::YadeFarCentres,
             },
             Profile::Exact => NetworkOptions {
                 body_radius: BodyRadiusMethod::Exact,
                 msp_solver: MspSolver::Converged,
                 wall_throats: WallThroatMethod::MspPlanes,
                 wall_volume_constants: WallVolumeConstants::Exact,
+                solid_volume: SolidVolumeMethod::WallPlanes,
             },
+        }
+    }
+}
+
+/// When the wetting phase's trapping is decided.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrappingAt {
+    /// Yade's stepped `invasion()`: every pore reachable at a step's pc drains within the step
+    /// (closure), and trapping is decided once, at the end of the step.
+    StepEnd,
+    /// Event-resolved invasion percolation: the pores drain one Haines jump at a time in the
+    /// order of their entry pressures, and a W cluster is trapped the moment it loses its last
+    /// path to the W reservoir; the schedule only samples that history.
+    Event,
+}
+
+/// Every drainage switch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrainageOptions {
+    pub trapping_at: TrappingAt,
+}
+
+impl DrainageOptions {
+    pub fn for_profile(profile: Profile) -> Self {
+        DrainageOptions {
+            trapping_at: match profile {
+                Profile::Yade => TrappingAt::StepEnd,
+                Profile::Exact => TrappingAt::Event,
+            },
+        }
+    }
+}
+
+/// Which fluid forces act on the grains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForceMethod {
+    /// Yade's `computeCapillaryForce`: pressure only, Yade's cross-sections and wall angles
+    /// (spec §6).
+    YadePressure,
+    /// The seed's Eq. 3: pressure on the exact wetted surfaces plus the interfacial tension
+    /// along the contact lines.
+    Exact,
+}
+
+/// How the interfacial tension acts in the exact forces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactLines {
+    /// The MS-P contact loop at r_t with the meniscus slope β (normal and in-plane parts).
+    Msp,
+    /// The MS-P contact loop, normal part only.
+    MspNormalOnly,
+    /// Δp·A_f shared by Yade's solid lines (the `yade` profile's term 2 at interfaces only).
+    SolidLines,
+}
+
+/// Every force switch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceOptions {
+    pub method: ForceMethod,
+    /// Read by the exact method only.
+    pub contact_lines: ContactLines,
+}
+
+impl ForceOptions {
+    pub fn for_profile(profile: Profile) -> Self {
+        ForceOptions {
+            method: match profile {
+                Profile::Yade => ForceMethod::YadePressure,
+                Profile::Exact => ForceMethod::Exact,
+            },
+            contact_lines: ContactLines::Msp,
         }
     }
 }

@@ -24,6 +24,15 @@
 //! end = 15.0
 //! length = "yade-example"     # the length of start/step/end (default: normalisation.length)
 //!
+//! [network]                   # single switches of the profile (src/profile.rs), e.g.
+//! msp_solver = "converged"
+//!
+//! [drainage]                  # likewise: trapping_at = "step-end" or "event"
+//!
+//! [forces]                    # the fluid forces (of forces.csv, and on the skeleton)
+//! gauge = "yade-example"      # or "wetting-zero"
+//! contact_lines = "msp"       # exact method: "msp", "msp-normal-only", "solid-lines"
+//!
 //! [output]
 //! dir = "../results/n1000"    # relative to this file; --out overrides it
 //! network = true              # pores.csv, throats.csv
@@ -37,9 +46,12 @@
 //! rebuild_every = 0           # re-triangulate every k steps (0: one-way coupling)
 //! ```
 
+use crate::drainage::ScheduleSpec;
+use crate::forces::Gauge;
 use crate::packing::Packing;
 use crate::profile::{
-    BodyRadiusMethod, MspSolver, NetworkOptions, Profile, WallThroatMethod, WallVolumeConstants,
+    BodyRadiusMethod, ContactLines, ForceMethod, MspSolver, Profile, ProfileOptions,
+    SolidVolumeMethod, TrappingAt, WallThroatMethod, WallVolumeConstants,
 };
 use crate::walls::WALL_NAMES;
 use serde::{Deserialize, Serialize};
@@ -163,21 +175,130 @@ pub struct NormalisationSection {
     pub length: LengthSpec,
 }
 
-/// `[schedule]`: exactly one of `pc`, `start/step/end`, `events = true`.
+/// `[schedule]` as written in the file: exactly one of `pc`, `start/step/end`,
+/// `events = true`. Read into a [`ScheduleSetting`].
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ScheduleSection {
+struct ScheduleSection {
     /// Explicit capillary pressures (pressure units).
-    pub pc: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pc: Option<Vec<f64>>,
     /// numpy-arange start/step/end in normalised units.
-    pub start: Option<f64>,
-    pub step: Option<f64>,
-    pub end: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    start: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    step: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    end: Option<f64>,
     /// The length normalising start/step/end (default: the scene's normalisation length).
-    pub length: Option<LengthSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    length: Option<LengthSpec>,
     /// Every invasion event.
     #[serde(default)]
-    pub events: bool,
+    events: bool,
+}
+
+/// The schedule of a scene: what the user asks for ([`ScheduleSpec`], the type drainage
+/// resolves) and, for `start/step/end`, the length that normalises it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ScheduleSection", into = "ScheduleSection")]
+pub struct ScheduleSetting {
+    pub spec: ScheduleSpec,
+    /// The length of `start/step/end` (`None`: the scene's normalisation length).
+    pub length: Option<LengthSpec>,
+}
+
+impl ScheduleSetting {
+    /// A checked schedule: a non-empty, non-decreasing list of finite pressures; finite
+    /// start/step/end with step > 0 and end > start; `length` only with start/step/end.
+    pub fn new(spec: ScheduleSpec, length: Option<LengthSpec>) -> Result<Self, String> {
+        match &spec {
+            ScheduleSpec::Pressures(pc) => {
+                if pc.is_empty() {
+                    return Err("`pc` is empty".into());
+                }
+                if let Some(x) = pc.iter().find(|x| !x.is_finite()) {
+                    return Err(format!("`pc` has the non-finite value {x}"));
+                }
+                for (i, w) in pc.windows(2).enumerate() {
+                    if w[1] < w[0] {
+                        return Err(format!(
+                            "`pc` must be non-decreasing: pc[{}] = {} after {}",
+                            i + 1,
+                            w[1],
+                            w[0]
+                        ));
+                    }
+                }
+            }
+            &ScheduleSpec::Arange { start, step, end } => {
+                if !(start.is_finite()
+                    && step.is_finite()
+                    && end.is_finite()
+                    && step > 0.0
+                    && end > start)
+                {
+                    return Err(format!(
+                        "start {start}, step {step}, end {end}: need finite values, step > 0, end > start"
+                    ));
+                }
+            }
+            ScheduleSpec::Events => {}
+        }
+        if let Some(l) = &length {
+            if !matches!(spec, ScheduleSpec::Arange { .. }) {
+                return Err("`length` applies to start/step/end only".into());
+            }
+            if let LengthSpec::Value(v) = l {
+                if !(v.is_finite() && *v > 0.0) {
+                    return Err(format!("length {v} must be a finite length > 0"));
+                }
+            }
+        }
+        Ok(ScheduleSetting { spec, length })
+    }
+}
+
+impl TryFrom<ScheduleSection> for ScheduleSetting {
+    type Error = String;
+
+    fn try_from(s: ScheduleSection) -> Result<Self, String> {
+        let arange = [s.start, s.step, s.end];
+        let n_arange = arange.iter().filter(|x| x.is_some()).count();
+        let forms = usize::from(s.pc.is_some()) + usize::from(n_arange > 0) + usize::from(s.events);
+        if forms != 1 {
+            return Err(
+                "`schedule`: give exactly one of `pc = [...]`, `start`/`step`/`end`, `events = true`"
+                    .into(),
+            );
+        }
+        let spec = match (s.pc, arange) {
+            (Some(pc), _) => ScheduleSpec::Pressures(pc),
+            _ if s.events => ScheduleSpec::Events,
+            (None, [Some(start), Some(step), Some(end)]) => {
+                ScheduleSpec::Arange { start, step, end }
+            }
+            _ => return Err("`schedule`: `start`, `step` and `end` go together".into()),
+        };
+        ScheduleSetting::new(spec, s.length).map_err(|e| format!("`schedule`: {e}"))
+    }
+}
+
+impl From<ScheduleSetting> for ScheduleSection {
+    fn from(s: ScheduleSetting) -> Self {
+        let mut out = ScheduleSection {
+            length: s.length,
+            ..Default::default()
+        };
+        match s.spec {
+            ScheduleSpec::Pressures(pc) => out.pc = Some(pc),
+            ScheduleSpec::Arange { start, step, end } => {
+                (out.start, out.step, out.end) = (Some(start), Some(step), Some(end))
+            }
+            ScheduleSpec::Events => out.events = true,
+        }
+        out
+    }
 }
 
 /// `[network]`: overrides of single switches of the profile.
@@ -188,25 +309,39 @@ pub struct NetworkSection {
     pub msp_solver: Option<MspSolver>,
     pub wall_throats: Option<WallThroatMethod>,
     pub wall_volume_constants: Option<WallVolumeConstants>,
+    pub solid_volume: Option<SolidVolumeMethod>,
 }
 
-impl NetworkSection {
-    /// The profile's switches with these overrides.
-    pub fn options(&self, profile: Profile) -> NetworkOptions {
-        let mut o = NetworkOptions::for_profile(profile);
-        if let Some(v) = self.body_radius {
-            o.body_radius = v;
+/// `[drainage]`: overrides of the profile's drainage switches.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrainageSection {
+    pub trapping_at: Option<TrappingAt>,
+}
+
+/// `[forces]`: the fluid forces of `forces.csv` and of the skeleton's loading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForcesSection {
+    /// Override of the profile's method (`yade-pressure`, `exact`).
+    pub method: Option<ForceMethod>,
+    /// Override of the exact method's contact lines (`msp`, `msp-normal-only`,
+    /// `solid-lines`).
+    pub contact_lines: Option<ContactLines>,
+    /// Where the pressure zero is (`yade-example`: P_w = −pc, P_n = 0, the default; or
+    /// `wetting-zero`). It matters for walls only, and so for the stress-controlled top wall
+    /// of a deformable skeleton.
+    #[serde(default = "default_gauge")]
+    pub gauge: Gauge,
+}
+
+impl Default for ForcesSection {
+    fn default() -> Self {
+        ForcesSection {
+            method: None,
+            contact_lines: None,
+            gauge: default_gauge(),
         }
-        if let Some(v) = self.msp_solver {
-            o.msp_solver = v;
-        }
-        if let Some(v) = self.wall_throats {
-            o.wall_throats = v;
-        }
-        if let Some(v) = self.wall_volume_constants {
-            o.wall_volume_constants = v;
-        }
-        o
     }
 }
 
@@ -234,14 +369,10 @@ pub struct OutputSection {
     /// Steps whose fluid forces go into `forces.csv` (default: none for a rigid skeleton, the
     /// protocol's list with deformation).
     pub force_steps: Option<Vec<usize>>,
-    /// Gauge of the forces of a rigid run (`yade-example`: P_w = −pc, P_n = 0; or
-    /// `wetting-zero`); with deformation, `deformation.gauge` is used.
-    #[serde(default = "default_gauge")]
-    pub force_gauge: crate::forces::Gauge,
 }
 
-fn default_gauge() -> crate::forces::Gauge {
-    crate::forces::Gauge::YadeExample
+fn default_gauge() -> Gauge {
+    Gauge::YadeExample
 }
 
 fn yes() -> bool {
@@ -260,7 +391,6 @@ impl Default for OutputSection {
             vtk: true,
             saved_steps: None,
             force_steps: None,
-            force_gauge: default_gauge(),
         }
     }
 }
@@ -286,30 +416,39 @@ pub struct Scene {
     pub reservoirs: Reservoirs,
     #[serde(default)]
     pub normalisation: NormalisationSection,
-    pub schedule: ScheduleSection,
+    pub schedule: ScheduleSetting,
     #[serde(default)]
     pub network: NetworkSection,
+    #[serde(default)]
+    pub drainage: DrainageSection,
+    #[serde(default)]
+    pub forces: ForcesSection,
     #[serde(default)]
     pub output: OutputSection,
     /// A deformable skeleton (docs/coupled-protocol.md); absent: rigid.
     pub deformation: Option<crate::coupling::CouplingParams>,
 }
 
-/// The schedule of a scene, resolved.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ScheduleKind {
-    Pressures(Vec<f64>),
-    /// numpy-arange in units of `length`.
-    Arange {
-        start: f64,
-        step: f64,
-        end: f64,
-        length: LengthSpec,
-    },
-    Events,
-}
-
 impl Scene {
+    /// A scene of `packing` over `schedule` with every other key at its default.
+    pub fn new(packing: PathBuf, schedule: ScheduleSetting) -> Scene {
+        Scene {
+            packing,
+            profile: ProfileChoice::default(),
+            surface_tension: default_surface_tension(),
+            trapping: true,
+            body_criterion: true,
+            reservoirs: Reservoirs::default(),
+            normalisation: NormalisationSection::default(),
+            schedule,
+            network: NetworkSection::default(),
+            drainage: DrainageSection::default(),
+            forces: ForcesSection::default(),
+            output: OutputSection::default(),
+            deformation: None,
+        }
+    }
+
     /// Reads and validates a scene file; relative paths become relative to its directory.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
@@ -335,7 +474,9 @@ impl Scene {
         Ok(scene)
     }
 
-    fn validate(&self, file: &Path) -> Result<(), SceneError> {
+    /// Checks what serde cannot: values in range, faces that exist, a schedule a deformable
+    /// skeleton can follow. A scene built in code (the CLI's) passes through here too.
+    pub fn validate(&self, file: &Path) -> Result<(), SceneError> {
         let invalid = |key, message: String| SceneError::Invalid {
             file: file.to_path_buf(),
             key,
@@ -364,18 +505,17 @@ impl Scene {
                 ),
             ));
         }
-        for (key, l) in [
-            ("normalisation.length", Some(&self.normalisation.length)),
-            ("schedule.length", self.schedule.length.as_ref()),
-        ] {
-            if let Some(LengthSpec::Value(v)) = l {
-                if !(v.is_finite() && *v > 0.0) {
-                    return Err(invalid(key, format!("{v} must be a finite length > 0")));
-                }
+        if let LengthSpec::Value(v) = self.normalisation.length {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(
+                    "normalisation.length",
+                    format!("{v} must be a finite length > 0"),
+                ));
             }
         }
-        let kind = self.schedule_kind(file)?;
-        if self.deformation.is_some() && kind == ScheduleKind::Events {
+        ScheduleSetting::new(self.schedule.spec.clone(), self.schedule.length.clone())
+            .map_err(|e| invalid("schedule", e))?;
+        if self.deformation.is_some() && self.schedule.spec == ScheduleSpec::Events {
             return Err(invalid(
                 "deformation",
                 "a deformable skeleton needs a pc schedule (a list or start/step/end), not events"
@@ -385,65 +525,30 @@ impl Scene {
         Ok(())
     }
 
-    /// The schedule, checked: exactly one form.
-    pub fn schedule_kind(&self, file: &Path) -> Result<ScheduleKind, SceneError> {
-        let s = &self.schedule;
-        let invalid = |message: String| SceneError::Invalid {
-            file: file.to_path_buf(),
-            key: "schedule",
-            message,
-        };
-        let arange = [s.start, s.step, s.end];
-        let n_arange = arange.iter().filter(|x| x.is_some()).count();
-        let forms = usize::from(s.pc.is_some()) + usize::from(n_arange > 0) + usize::from(s.events);
-        if forms != 1 {
-            return Err(invalid(
-                "give exactly one of `pc = [...]`, `start`/`step`/`end`, `events = true`".into(),
-            ));
-        }
-        if s.length.is_some() && n_arange == 0 {
-            return Err(invalid("`length` applies to start/step/end only".into()));
-        }
-        if let Some(pc) = &s.pc {
-            if pc.is_empty() {
-                return Err(invalid("`pc` is empty".into()));
-            }
-            for (i, w) in pc.windows(2).enumerate() {
-                if w[1] < w[0] {
-                    return Err(invalid(format!(
-                        "`pc` must be non-decreasing: pc[{}] = {} after {}",
-                        i + 1,
-                        w[1],
-                        w[0]
-                    )));
-                }
-            }
-            if let Some(x) = pc.iter().find(|x| !x.is_finite()) {
-                return Err(invalid(format!("`pc` has the non-finite value {x}")));
-            }
-            return Ok(ScheduleKind::Pressures(pc.clone()));
-        }
-        if s.events {
-            return Ok(ScheduleKind::Events);
-        }
-        let [Some(start), Some(step), Some(end)] = arange else {
-            return Err(invalid("`start`, `step` and `end` go together".into()));
-        };
-        if !(start.is_finite() && step.is_finite() && end.is_finite() && step > 0.0 && end > start)
-        {
-            return Err(invalid(format!(
-                "start {start}, step {step}, end {end}: need finite values, step > 0, end > start"
-            )));
-        }
-        Ok(ScheduleKind::Arange {
-            start,
-            step,
-            end,
-            length: s
-                .length
-                .clone()
-                .unwrap_or_else(|| self.normalisation.length.clone()),
-        })
+    /// The switches of `profile` with this scene's overrides.
+    pub fn options(&self, profile: Profile) -> ProfileOptions {
+        let mut o = profile.options();
+        let n = &self.network;
+        let net = &mut o.network;
+        net.body_radius = n.body_radius.unwrap_or(net.body_radius);
+        net.msp_solver = n.msp_solver.unwrap_or(net.msp_solver);
+        net.wall_throats = n.wall_throats.unwrap_or(net.wall_throats);
+        net.wall_volume_constants = n.wall_volume_constants.unwrap_or(net.wall_volume_constants);
+        net.solid_volume = n.solid_volume.unwrap_or(net.solid_volume);
+        let d = &mut o.drainage;
+        d.trapping_at = self.drainage.trapping_at.unwrap_or(d.trapping_at);
+        let f = &mut o.forces;
+        f.method = self.forces.method.unwrap_or(f.method);
+        f.contact_lines = self.forces.contact_lines.unwrap_or(f.contact_lines);
+        o
+    }
+
+    /// The length of the schedule's start/step/end.
+    pub fn schedule_length(&self) -> &LengthSpec {
+        self.schedule
+            .length
+            .as_ref()
+            .unwrap_or(&self.normalisation.length)
     }
 
     /// Wall indices of the reservoir faces (validated at load).
@@ -484,10 +589,8 @@ mod tests {
         assert!(s.trapping && s.body_criterion);
         assert_eq!(s.reservoir_faces(), Default::default());
         assert_eq!(s.normalisation.length, LengthSpec::default());
-        assert_eq!(
-            s.schedule_kind(Path::new("s")).unwrap(),
-            ScheduleKind::Events
-        );
+        assert_eq!(s.schedule.spec, ScheduleSpec::Events);
+        assert_eq!(s.options(Profile::Yade), Profile::Yade.options());
     }
 
     #[test]
@@ -496,12 +599,21 @@ mod tests {
             "packing = \"p\"\nsurface_tension = 10\n[schedule]\nstart = 1e-5\nstep = 0.1\nend = 15\nlength = \"yade-example\"\n",
         )
         .unwrap();
-        match s.schedule_kind(Path::new("s")).unwrap() {
-            ScheduleKind::Arange { length, .. } => {
-                assert_eq!(length, LengthSpec::Named(NamedLength::YadeExample))
+        assert_eq!(
+            s.schedule.spec,
+            ScheduleSpec::Arange {
+                start: 1e-5,
+                step: 0.1,
+                end: 15.0
             }
-            other => panic!("{other:?}"),
-        }
+        );
+        assert_eq!(
+            s.schedule_length(),
+            &LengthSpec::Named(NamedLength::YadeExample)
+        );
+        // and back: the scene serialises to what it was read from
+        let back: Scene = toml::from_str(&toml::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
     }
 
     #[test]
@@ -536,9 +648,17 @@ mod tests {
 
     #[test]
     fn network_overrides() {
-        let s = parse(&format!("{MINIMAL}[network]\nbody_radius = \"exact\"\n")).unwrap();
-        let o = s.network.options(Profile::Yade);
-        assert_eq!(o.body_radius, BodyRadiusMethod::Exact);
-        assert_eq!(o.msp_solver, MspSolver::YadeBisection);
+        let s = parse(&format!(
+            "{MINIMAL}[network]\nbody_radius = \"exact\"\n[drainage]\ntrapping_at = \"event\"\n[forces]\ncontact_lines = \"solid-lines\"\n"
+        ))
+        .unwrap();
+        let o = s.options(Profile::Yade);
+        assert_eq!(o.network.body_radius, BodyRadiusMethod::Exact);
+        assert_eq!(o.network.msp_solver, MspSolver::YadeBisection);
+        // solid volumes are their own switch: they do not follow the body radius
+        assert_eq!(o.network.solid_volume, SolidVolumeMethod::YadeFarCentres);
+        assert_eq!(o.drainage.trapping_at, TrappingAt::Event);
+        assert_eq!(o.forces.method, ForceMethod::YadePressure);
+        assert_eq!(o.forces.contact_lines, ContactLines::SolidLines);
     }
 }

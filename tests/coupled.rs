@@ -3,6 +3,7 @@
 
 use twophase::coupling::CouplingParams;
 use twophase::dem::Equilibrium;
+use twophase::drainage::ScheduleSpec;
 use twophase::packing::{generate_packing, GenerateParams, PackingTarget};
 use twophase::scene::*;
 
@@ -18,36 +19,30 @@ fn small_packing_shrinks_then_swells() {
     .unwrap();
     let path = dir.path().join("packing.txt");
     twophase::packing::write_packing(&path, &packing, "test packing").unwrap();
-    let scene = Scene {
-        packing: path,
-        profile: ProfileChoice::Yade,
-        surface_tension: 10.0,
-        trapping: true,
-        body_criterion: true,
-        reservoirs: Default::default(),
-        normalisation: Default::default(),
-        schedule: ScheduleSection {
-            start: Some(1e-5),
-            step: Some(0.4),
-            end: Some(15.0),
-            length: Some(LengthSpec::Named(NamedLength::YadeExample)),
-            ..Default::default()
+    let schedule = ScheduleSetting::new(
+        ScheduleSpec::Arange {
+            start: 1e-5,
+            step: 0.4,
+            end: 15.0,
         },
-        network: Default::default(),
-        output: OutputSection {
-            plots: false,
-            vtk: false,
-            force_steps: Some(vec![0, 10]),
-            ..Default::default()
-        },
-        deformation: Some(CouplingParams {
-            step_equilibrium: Equilibrium {
-                check_interval: 300,
-                ..CouplingParams::default().step_equilibrium
-            },
-            ..CouplingParams::default()
-        }),
+        Some(LengthSpec::Named(NamedLength::YadeExample)),
+    )
+    .unwrap();
+    let mut scene = Scene::new(path, schedule);
+    scene.surface_tension = 10.0;
+    scene.output = OutputSection {
+        plots: false,
+        vtk: false,
+        force_steps: Some(vec![0, 10]),
+        ..Default::default()
     };
+    scene.deformation = Some(CouplingParams {
+        step_equilibrium: Equilibrium {
+            check_interval: 300,
+            ..CouplingParams::default().step_equilibrium
+        },
+        ..CouplingParams::default()
+    });
     let out = dir.path().join("out");
     let run = twophase::pipeline::run_scene(&scene, None, &out).unwrap();
     let r = &run.runs[0];

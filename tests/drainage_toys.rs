@@ -241,11 +241,13 @@ fn drain_dispatches_profiles_and_schedules() {
     };
     // arange in normalised units: pc = pg·2/0.5 = 4·pg → 0.4, 1.6, 2.8, 4.0
     let spec: ScheduleSpec = "arange:0.1,0.3,1.1".parse().unwrap();
+    let schedule = spec.resolve(norm, norm).unwrap();
+    let options = |p: twophase::profile::Profile| p.options().drainage;
     let d = drain(
         &n,
-        twophase::profile::Profile::Yade,
+        &options(twophase::profile::Profile::Yade),
         Rules::YADE,
-        &spec,
+        schedule.as_ref(),
         norm,
     )
     .unwrap();
@@ -258,9 +260,9 @@ fn drain_dispatches_profiles_and_schedules() {
     assert_eq!(d.result.drained_step, vec![0, 1, 3, 3, N]);
     let d = drain(
         &n,
-        twophase::profile::Profile::Exact,
+        &options(twophase::profile::Profile::Exact),
         Rules::YADE,
-        &ScheduleSpec::Events,
+        None,
         norm,
     )
     .unwrap();
@@ -269,9 +271,9 @@ fn drain_dispatches_profiles_and_schedules() {
     assert!(d.events.is_some());
     let d = drain(
         &n,
-        twophase::profile::Profile::Yade,
+        &options(twophase::profile::Profile::Yade),
         Rules::YADE,
-        &ScheduleSpec::Events,
+        ScheduleSpec::Events.resolve(norm, norm).unwrap().as_ref(),
         norm,
     )
     .unwrap();

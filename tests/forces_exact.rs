@@ -9,8 +9,7 @@ use twophase::forces::*;
 use twophase::geometry::vec3::{norm, sub};
 use twophase::network::build_network;
 use twophase::packing::read_packing;
-use twophase::pipeline::drainage_input;
-use twophase::profile::{NetworkOptions, Profile};
+use twophase::profile::{ContactLines, NetworkOptions, Profile};
 
 fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
@@ -44,7 +43,7 @@ fn interfacial_term_against_pressure_only_on_n1000() {
         },
     )
     .unwrap();
-    let input = drainage_input(&net, gamma, true);
+    let input = net.drainage_input(gamma, true);
     let result = drain_stepped(&input, Rules::YADE, &schedule).unwrap();
     let yade = YadeForces::new(&net, &packing).unwrap();
     let exact = ExactForces::new(&net, &packing).unwrap();
@@ -100,7 +99,7 @@ fn interfacial_term_against_pressure_only_on_n1000() {
             if variant == ContactLines::Msp && step == 50 {
                 // The pipeline entry point gives the same forces.
                 let run = forces_at_steps(
-                    Profile::Exact,
+                    &Profile::Exact.options().forces,
                     &net,
                     &packing,
                     &input,
@@ -113,7 +112,7 @@ fn interfacial_term_against_pressure_only_on_n1000() {
                 assert_eq!(&run.frames[0].1, fe);
                 assert_eq!(run.interface_stats[0], out.stats);
                 assert!(forces_at_steps(
-                    Profile::Exact,
+                    &Profile::Exact.options().forces,
                     &net,
                     &packing,
                     &input,

@@ -6,8 +6,8 @@
 
 use std::path::{Path, PathBuf};
 use twophase::compare::{compare_dirs, Tolerances};
-use twophase::forces::{forces_at_steps, forces_csv, read_forces_csv, Gauge};
-use twophase::pipeline::drainage_input;
+use twophase::forces::{forces_at_steps, Gauge};
+use twophase::output::tables::{forces_csv, read_forces_csv};
 use twophase::profile::Profile;
 
 fn cases() -> Vec<PathBuf> {
@@ -91,7 +91,7 @@ fn check_case(case: &Path) {
     let scene = drainage_scene(case);
     let run = twophase::pipeline::run_scene(&scene, None, out.path()).unwrap();
     let pr = &run.runs[0];
-    let input = drainage_input(&pr.network, scene.surface_tension, scene.body_criterion);
+    let input = &pr.input;
     for dir in force_dirs(case) {
         let name = format!(
             "{}/{}",
@@ -100,10 +100,10 @@ fn check_case(case: &Path) {
         );
         let (steps, gauge) = yade_run(&dir);
         let frames = forces_at_steps(
-            Profile::Yade,
+            &Profile::Yade.options().forces,
             &pr.network,
             &run.packing,
-            &input,
+            input,
             &pr.drainage.result,
             &steps,
             gauge,
@@ -111,10 +111,9 @@ fn check_case(case: &Path) {
         )
         .unwrap()
         .frames;
-        let refs: Vec<_> = frames.iter().map(|(k, f)| (*k, f)).collect();
         let ours_dir = out.path().join(dir.file_name().unwrap());
         std::fs::create_dir_all(&ours_dir).unwrap();
-        std::fs::write(ours_dir.join("forces.csv"), forces_csv(&refs)).unwrap();
+        std::fs::write(ours_dir.join("forces.csv"), forces_csv(&frames)).unwrap();
 
         // Per-step summary (printed with --nocapture), then the gate.
         let yade_text = std::fs::read_to_string(dir.join("forces.csv")).unwrap();

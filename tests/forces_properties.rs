@@ -16,8 +16,7 @@ use twophase::forces::*;
 use twophase::geometry::vec3::{norm, sub};
 use twophase::network::{build_network, PoreNetwork};
 use twophase::packing::{read_packing, Packing};
-use twophase::pipeline::drainage_input;
-use twophase::profile::{NetworkOptions, Profile};
+use twophase::profile::{ContactLines, NetworkOptions, Profile};
 
 fn network(packing: &Packing) -> PoreNetwork {
     build_network(
@@ -228,7 +227,7 @@ fn uniform_pressure_on_the_reference_networks() {
 fn drainage_states_balance_in_the_exact_profile_and_shift_only_walls() {
     let (packing, net) = reference_case("n1000");
     let gamma = 10.0;
-    let input = drainage_input(&net, gamma, true);
+    let input = net.drainage_input(gamma, true);
     let (lo, hi) = packing.radius_range();
     let schedule = twophase::drainage::Schedule::arange(
         1e-5,

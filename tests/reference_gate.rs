@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use twophase::compare::{compare_dirs, Tolerances};
 use twophase::network::ReservoirFaces;
 use twophase::pipeline::network_job;
-use twophase::profile::{NetworkOptions, Profile};
+use twophase::profile::Profile;
 
 mod common;
 use common::drainage_scene;
@@ -45,7 +45,6 @@ fn yade_profile_network_passes_the_gate_on_every_case() {
             &case.join("packing.txt"),
             out.path(),
             profile,
-            &NetworkOptions::for_profile(profile),
             ReservoirFaces::default(),
         )
         .unwrap();

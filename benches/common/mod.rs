@@ -8,7 +8,6 @@ use std::path::Path;
 use twophase::drainage::{DrainageNetwork, Normalisation, Schedule};
 use twophase::network::{build_network, PoreNetwork};
 use twophase::packing::{read_packing, Packing};
-use twophase::pipeline::drainage_input;
 use twophase::profile::{NetworkOptions, Profile};
 
 /// The bundled cases the network-level benches run on.
@@ -45,7 +44,7 @@ pub fn example_drainage(name: &str, rel: &str) -> Option<ExampleDrainage> {
         length: (hi + lo) / 2.0,
     };
     let schedule = Schedule::arange(1e-5, 0.1, 15.0, units).unwrap();
-    let input = drainage_input(&net, gamma, true);
+    let input = net.drainage_input(gamma, true);
     Some(ExampleDrainage {
         packing,
         net,

@@ -2,8 +2,8 @@
 //!
 //! Owns: the plain-data input ([`DrainageNetwork`]), the pc schedule ([`Schedule`]), the
 //! invasion itself and its results ([`DrainageResult`]: per-pore drained/trapped steps and the
-//! water-retention curve; [`EventResult`]: every Haines jump), their CSV tables, and the reader
-//! of generic (OpenPNM-style) networks. Must not: know about geometry, triangulations or forces.
+//! water-retention curve; [`EventResult`]: every Haines jump), and the reader of generic
+//! (OpenPNM-style) networks. Must not: know about geometry, triangulations or forces.
 //!
 //! * `yade` profile — [`drain_stepped`] and [`drain_yade_protocol`]: Yade 2023.02a's stepped
 //!   semantics (strict `>`, closure within a step, trapping only at the end of a step), in
@@ -14,7 +14,7 @@
 //! * [`Rules`] switch the conventions: [`Rules::YADE`] or [`Rules::OPENPNM`] (`≥`, the front
 //!   passes through outlets, which stay wetting).
 //!
-//! [`drain`] dispatches on the profile and the schedule.
+//! [`drain`] dispatches on [`DrainageOptions::trapping_at`] and the schedule.
 
 mod events;
 mod front;
@@ -23,7 +23,6 @@ mod network;
 mod result;
 mod schedule;
 mod stepped;
-mod tables;
 mod trapping;
 
 pub use events::{invade_events, EventResult, InvasionEvent, Trapping};
@@ -31,13 +30,8 @@ pub use network::{Criterion, DrainageNetwork, Rules};
 pub use result::{DrainageResult, WrcRow, NEVER};
 pub use schedule::{numpy_arange, Normalisation, Schedule, ScheduleSpec};
 pub use stepped::{drain_stepped, drain_yade_protocol, YADE_PROTOCOL_FACTOR};
-pub use tables::{
-    events_csv, pore_events_csv, pore_states_csv, wrc_csv, write_events, write_pore_states,
-    write_wrc, PoreKeys,
-};
 
-use crate::profile::Profile;
-use std::path::{Path, PathBuf};
+use crate::profile::{DrainageOptions, TrappingAt};
 
 /// What can go wrong in drainage.
 #[derive(Debug, thiserror::Error)]
@@ -74,20 +68,6 @@ pub enum DrainageError {
     ProtocolStalled { pc: f64 },
     #[error("Yade's protocol schedule did not converge (a bug: please report)")]
     ProtocolDidNotConverge,
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-}
-
-impl DrainageError {
-    pub(crate) fn io(path: &Path, source: std::io::Error) -> DrainageError {
-        DrainageError::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    }
 }
 
 /// A drainage with, for the exact profile, its events.
@@ -97,29 +77,24 @@ pub struct Drainage {
     pub events: Option<EventResult>,
 }
 
-/// Runs drainage of `net` in `profile` over the schedule `spec`.
+/// Runs drainage of `net` over `schedule` (`None`: one step per event).
 ///
-/// | profile | `Events` | a list / `arange` |
+/// | `trapping_at` | `None` (events) | a schedule |
 /// |---|---|---|
-/// | `yade` | Yade's protocol ([`drain_yade_protocol`]) | [`drain_stepped`] |
-/// | `exact` | one row per Haines jump ([`EventResult::per_event`]) | [`EventResult::at_schedule`] |
+/// | `step-end` | Yade's protocol ([`drain_yade_protocol`]) | [`drain_stepped`] |
+/// | `event` | one row per Haines jump ([`EventResult::per_event`]) | [`EventResult::at_schedule`] |
+///
+/// `norm` gives the events' `pc_norm`.
 pub fn drain(
     net: &DrainageNetwork,
-    profile: Profile,
+    options: &DrainageOptions,
     rules: Rules,
-    spec: &ScheduleSpec,
+    schedule: Option<&Schedule>,
     norm: Normalisation,
 ) -> Result<Drainage, DrainageError> {
-    let schedule = match spec {
-        ScheduleSpec::Events => None,
-        ScheduleSpec::Pressures(p) => Some(Schedule::from_pressures(p.clone(), norm)?),
-        ScheduleSpec::Arange { start, step, end } => {
-            Some(Schedule::arange(*start, *step, *end, norm)?)
-        }
-    };
-    match profile {
-        Profile::Yade => {
-            let result = match &schedule {
+    match options.trapping_at {
+        TrappingAt::StepEnd => {
+            let result = match schedule {
                 None => drain_yade_protocol(net, rules, norm)?,
                 Some(s) => drain_stepped(net, rules, s)?,
             };
@@ -128,9 +103,9 @@ pub fn drain(
                 events: None,
             })
         }
-        Profile::Exact => {
+        TrappingAt::Event => {
             let ev = invade_events(net, rules)?;
-            let result = match &schedule {
+            let result = match schedule {
                 None => ev.per_event(net, norm)?,
                 Some(s) => ev.at_schedule(net, s)?,
             };

@@ -36,17 +36,44 @@ impl Normalisation {
     }
 }
 
-/// What the user asks for; turned into a [`Schedule`] (or, for `Events`, into one step per
-/// event by the chosen profile).
+/// The schedule a user asks for (a scene's `[schedule]`, the CLI's `--schedule`), carried
+/// unchanged from the scene to [`ScheduleSpec::resolve`], which makes it a [`Schedule`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum ScheduleSpec {
     /// Explicit capillary pressures.
     Pressures(Vec<f64>),
     /// `numpy.arange(start, end, step)` in normalised units.
     Arange { start: f64, step: f64, end: f64 },
-    /// One step per invasion event: every Haines jump (exact profile), or Yade's quasi-static
-    /// protocol `pc = 1.000000001·getMinDrainagePc()` until it returns 0 (yade profile).
+    /// One step per invasion event: every Haines jump (trapping at the event), or Yade's
+    /// quasi-static protocol `pc = 1.000000001·getMinDrainagePc()` until it returns 0
+    /// (trapping at step ends).
     Events,
+}
+
+impl ScheduleSpec {
+    /// The concrete pressures, or `None` for [`ScheduleSpec::Events`]. `arange` values are in
+    /// the units `values` (`pc = (pg·γ)/L`); the schedule's `pc_norm` in the units `report`
+    /// (when the two are the same, `pc_norm` is the arange value itself).
+    pub fn resolve(
+        &self,
+        values: Normalisation,
+        report: Normalisation,
+    ) -> Result<Option<Schedule>, DrainageError> {
+        Ok(match self {
+            ScheduleSpec::Events => None,
+            ScheduleSpec::Pressures(p) => Some(Schedule::from_pressures(p.clone(), report)?),
+            &ScheduleSpec::Arange { start, step, end } if values == report => {
+                Some(Schedule::arange(start, step, end, report)?)
+            }
+            &ScheduleSpec::Arange { start, step, end } => {
+                let pc = numpy_arange(start, step, end)?
+                    .into_iter()
+                    .map(|g| values.pressure(g))
+                    .collect();
+                Some(Schedule::from_pressures(pc, report)?)
+            }
+        })
+    }
 }
 
 impl FromStr for ScheduleSpec {

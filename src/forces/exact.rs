@@ -19,21 +19,10 @@ use crate::geometry::vec3::{add, cross, div, dot, norm, norm2, scale, sub, Vec3}
 use crate::geometry::CellVertex;
 use crate::network::{PoreNetwork, FACET_VERTICES};
 use crate::packing::Packing;
+use crate::profile::ContactLines;
 use crate::triangulation::INFINITE;
 use rayon::prelude::*;
 use std::f64::consts::PI;
-
-/// How the interfacial tension is laid on the contact line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ContactLines {
-    /// The MS-P contact loop at r_t with the meniscus slope β (normal and in-plane parts).
-    Msp,
-    /// The MS-P contact loop, normal part only.
-    MspNormalOnly,
-    /// Δp·A_f shared by Yade's solid lines (the `yade` profile's term 2 at interfaces only).
-    SolidLines,
-}
 
 /// Settings of the exact profile.
 #[derive(Clone, Copy, Debug, PartialEq)]

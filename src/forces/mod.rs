@@ -1,9 +1,9 @@
 //! Fluid forces on grains and walls from a phase state (the pressure of every pore).
 //!
-//! Owns: the per-network force precomputation, the per-state evaluation, the pore pressures of
-//! a drainage state in a chosen gauge, and `forces.csv`. Must not: change the network or the
-//! drainage, move grains (that is the DEM's job), or know about scenes and files beyond
-//! `forces.csv` text.
+//! Owns: the per-network force precomputation, the per-state evaluation ([`ForceModel`], the
+//! one evaluator of rigid and coupled runs), the pore pressures of a drainage state in a chosen
+//! gauge. Must not: change the network or the drainage, move grains (that is the DEM's job), or
+//! know about scenes and files.
 //!
 //! Bodies: spheres 0..N−1 (packing order), walls N..N+5 (xmin, xmax, ymin, ymax, zmin, zmax).
 //! A sphere that is not a vertex of the triangulation (hidden) gets a zero force.
@@ -76,24 +76,24 @@
 mod exact;
 mod facet;
 mod pressures;
-mod table;
 mod yade;
 
 pub use exact::{
-    exact_facet, msp_contact_loop, ContactLines, ContactLoop, ExactFacet, ExactForces,
-    ExactOptions, ExactOutcome, InterfaceStats, ThroatTension,
+    exact_facet, msp_contact_loop, ContactLoop, ExactFacet, ExactForces, ExactOptions,
+    ExactOutcome, InterfaceStats, ThroatTension,
 };
 pub use facet::{
     area_vector, cross_sections_yade, facet_geometry_yade, overlap_yade, solid_lines_yade,
     sphere_edge_overlap, weighted_circumcenter, FacetGeometry,
 };
 pub use pressures::{phase_state, Gauge, PhaseState};
-pub use table::{forces_csv, read_forces_csv};
 pub use yade::YadeForces;
 
+use crate::drainage::{DrainageNetwork, DrainageResult};
 use crate::geometry::vec3::{add, norm, Vec3};
 use crate::network::PoreNetwork;
 use crate::packing::Packing;
+use crate::profile::{ForceMethod, ForceOptions};
 
 /// What can go wrong.
 #[derive(Debug, thiserror::Error)]
@@ -108,10 +108,68 @@ pub enum ForcesError {
         len: usize,
         expected: usize,
     },
-    #[error("forces.csv line {line}: {why}")]
-    Csv { line: usize, why: String },
     #[error("force step {step} is outside the schedule's 0..{steps}")]
     Step { step: usize, steps: usize },
+}
+
+/// The fluid-force evaluator of one network under [`ForceOptions`]: the per-network
+/// precomputation, then one evaluation per phase state. Rigid and coupled runs use it alike.
+pub enum ForceModel {
+    YadePressure(YadeForces),
+    Exact(Box<ExactForces>, ExactOptions),
+}
+
+/// The forces of one state, with the exact method's interface counts.
+#[derive(Clone, Debug)]
+pub struct ForceFrame {
+    pub forces: BodyForces,
+    pub interface_stats: Option<InterfaceStats>,
+}
+
+impl ForceModel {
+    /// Precomputes the forces of `net` (built from `packing`); `surface_tension` is γ (the
+    /// exact method's contact lines).
+    pub fn new(
+        options: &ForceOptions,
+        net: &PoreNetwork,
+        packing: &Packing,
+        surface_tension: f64,
+    ) -> Result<ForceModel, ForcesError> {
+        Ok(match options.method {
+            ForceMethod::YadePressure => ForceModel::YadePressure(YadeForces::new(net, packing)?),
+            ForceMethod::Exact => ForceModel::Exact(
+                Box::new(ExactForces::new(net, packing)?),
+                ExactOptions {
+                    surface_tension,
+                    contact_lines: options.contact_lines,
+                },
+            ),
+        })
+    }
+
+    /// The forces of the drainage `result` (of `input`) at the end of `step`, in `gauge`.
+    pub fn forces(
+        &self,
+        input: &DrainageNetwork,
+        result: &DrainageResult,
+        step: usize,
+        gauge: Gauge,
+    ) -> Result<ForceFrame, ForcesError> {
+        let state = phase_state(input, result, step, gauge);
+        Ok(match self {
+            ForceModel::YadePressure(m) => ForceFrame {
+                forces: m.forces(&state.pressure)?,
+                interface_stats: None,
+            },
+            ForceModel::Exact(m, o) => {
+                let out = m.forces(&state, o)?;
+                ForceFrame {
+                    forces: out.forces,
+                    interface_stats: Some(out.stats),
+                }
+            }
+        })
+    }
 }
 
 /// Forces of a drainage at chosen steps, with the time each part took.
@@ -119,7 +177,7 @@ pub enum ForcesError {
 pub struct ForcesRun {
     /// (step, forces), in the order of the steps asked for.
     pub frames: Vec<(usize, BodyForces)>,
-    /// The exact profile's interface counts per frame (empty for `yade`).
+    /// The exact method's interface counts per frame (empty for `yade-pressure`).
     pub interface_stats: Vec<InterfaceStats>,
     /// The per-network precomputation.
     pub precompute_s: f64,
@@ -128,21 +186,18 @@ pub struct ForcesRun {
 }
 
 /// The forces of the drainage `result` (of `input`, the drainage input of `net`) at `steps`, in
-/// `gauge`, in `profile`: precomputes once, then evaluates every step. `surface_tension` is γ
-/// (the exact profile's contact lines; unused by `yade`). This is what a pipeline stage calls;
-/// `forces_csv(&frames)` is the `forces.csv` to stage.
+/// `gauge`: precomputes once ([`ForceModel::new`]), then evaluates every step.
 #[allow(clippy::too_many_arguments)]
 pub fn forces_at_steps(
-    profile: crate::profile::Profile,
+    options: &ForceOptions,
     net: &PoreNetwork,
     packing: &Packing,
-    input: &crate::drainage::DrainageNetwork,
-    result: &crate::drainage::DrainageResult,
+    input: &DrainageNetwork,
+    result: &DrainageResult,
     steps: &[usize],
     gauge: Gauge,
     surface_tension: f64,
 ) -> Result<ForcesRun, ForcesError> {
-    use crate::profile::Profile;
     use std::time::Instant;
     let n_steps = result.schedule.pc.len();
     if let Some(&step) = steps.iter().find(|&&k| k >= n_steps) {
@@ -152,36 +207,16 @@ pub fn forces_at_steps(
         });
     }
     let t0 = Instant::now();
+    let model = ForceModel::new(options, net, packing, surface_tension)?;
+    let precompute_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
     let mut frames = Vec::with_capacity(steps.len());
     let mut interface_stats = Vec::new();
-    let (precompute_s, t1) = match profile {
-        Profile::Yade => {
-            let cache = YadeForces::new(net, packing)?;
-            let precompute_s = t0.elapsed().as_secs_f64();
-            let t1 = Instant::now();
-            for &k in steps {
-                let state = phase_state(input, result, k, gauge);
-                frames.push((k, cache.forces(&state.pressure)?));
-            }
-            (precompute_s, t1)
-        }
-        Profile::Exact => {
-            let cache = ExactForces::new(net, packing)?;
-            let precompute_s = t0.elapsed().as_secs_f64();
-            let t1 = Instant::now();
-            let options = ExactOptions {
-                surface_tension,
-                contact_lines: ContactLines::Msp,
-            };
-            for &k in steps {
-                let state = phase_state(input, result, k, gauge);
-                let out = cache.forces(&state, &options)?;
-                interface_stats.push(out.stats);
-                frames.push((k, out.forces));
-            }
-            (precompute_s, t1)
-        }
-    };
+    for &k in steps {
+        let frame = model.forces(input, result, k, gauge)?;
+        interface_stats.extend(frame.interface_stats);
+        frames.push((k, frame.forces));
+    }
     Ok(ForcesRun {
         frames,
         interface_stats,

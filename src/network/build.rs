@@ -1,6 +1,6 @@
 //! Building the pore network from a packing (spec §1–§4).
 
-use super::{NetworkTimings, PoreNetwork, Reservoir, ReservoirFaces, ThroatMethod, FACET_VERTICES};
+use super::{NetworkTimings, PoreNetwork, ReservoirFaces, ThroatMethod, FACET_VERTICES};
 use crate::geometry::body_radius::body_radius_yade;
 use crate::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
 use crate::geometry::exact::{body_radius_exact, msp_exact, msp_wall_facet};
@@ -8,7 +8,9 @@ use crate::geometry::inscribed_circle::inscribed_radius_yade;
 use crate::geometry::msp::{msp_yade, MspBranch};
 use crate::geometry::CellVertex;
 use crate::packing::{Aabb, Packing};
-use crate::profile::{BodyRadiusMethod, MspSolver, NetworkOptions, WallThroatMethod};
+use crate::profile::{
+    BodyRadiusMethod, MspSolver, NetworkOptions, SolidVolumeMethod, WallThroatMethod,
+};
 use crate::triangulation::{regular_triangulation, TriangulationError, INFINITE};
 use crate::walls::Walls;
 use rayon::prelude::*;
@@ -80,29 +82,16 @@ pub fn build_network(
         return Err(NetworkError::FourWalls(c));
     }
     let (w_id, nw_id) = ((n + faces.wetting) as u32, (n + faces.non_wetting) as u32);
-    let pore_reservoir: Vec<Reservoir> = tri
-        .cells
-        .iter()
-        .map(|c| {
-            if c.contains(&nw_id) {
-                Reservoir::NW
-            } else if c.contains(&w_id) {
-                Reservoir::W
-            } else {
-                Reservoir::None
-            }
-        })
-        .collect();
-    let exact_solid = options.body_radius != BodyRadiusMethod::YadeScan;
+    let pore_touches_w: Vec<bool> = tri.cells.iter().map(|c| c.contains(&w_id)).collect();
+    let pore_touches_nw: Vec<bool> = tri.cells.iter().map(|c| c.contains(&nw_id)).collect();
     let volumes: Vec<(f64, f64)> = (0..n_cells)
         .into_par_iter()
         .map(|c| {
             let v = cell_vertices(c);
             let vol = cell_volume(&v, options.wall_volume_constants);
-            let solid = if exact_solid {
-                solid_volume_exact(&v)
-            } else {
-                solid_volume_yade(&v)
+            let solid = match options.solid_volume {
+                SolidVolumeMethod::WallPlanes => solid_volume_exact(&v),
+                SolidVolumeMethod::YadeFarCentres => solid_volume_yade(&v),
             };
             (vol, vol.abs() - solid.abs())
         })
@@ -182,7 +171,8 @@ pub fn build_network(
         pore_volume,
         pore_void_volume,
         pore_body_radius,
-        pore_reservoir,
+        pore_touches_w,
+        pore_touches_nw,
         throat_pores,
         throat_facet,
         throat_entry_radius,

@@ -3,14 +3,13 @@
 //! volumes, body radii, entry radii and reservoir classes.
 //!
 //! This module owns turning a packing and a triangulation into those arrays, under the
-//! switches of [`NetworkOptions`]. It knows nothing of fluids or pressures: drainage reads the
-//! arrays it needs.
+//! switches of [`NetworkOptions`], and turning the arrays into drainage's plain-data input
+//! ([`PoreNetwork::drainage_input`]). It knows nothing of invasion, forces or files.
 
 mod build;
-mod io;
+mod drainage_input;
 
 pub use build::{build_network, NetworkError};
-pub use io::stage_network;
 
 use crate::profile::NetworkOptions;
 use crate::walls::Walls;
@@ -118,7 +117,10 @@ pub struct PoreNetwork {
     pub pore_void_volume: Vec<f64>,
     /// Inscribed sphere radius; NaN when not computed (body criterion off).
     pub pore_body_radius: Vec<f64>,
-    pub pore_reservoir: Vec<Reservoir>,
+    /// The pore has the W-reservoir face's wall as a vertex.
+    pub pore_touches_w: Vec<bool>,
+    /// The pore has the NW-reservoir face's wall as a vertex.
+    pub pore_touches_nw: Vec<bool>,
 
     /// The two pores of each throat, (smaller id, larger id).
     pub throat_pores: Vec<[u32; 2]>,
@@ -139,6 +141,17 @@ impl PoreNetwork {
 
     pub fn n_throats(&self) -> usize {
         self.throat_pores.len()
+    }
+
+    /// The reservoir class of pore `p` (NW when it touches both faces).
+    pub fn reservoir(&self, p: usize) -> Reservoir {
+        if self.pore_touches_nw[p] {
+            Reservoir::NW
+        } else if self.pore_touches_w[p] {
+            Reservoir::W
+        } else {
+            Reservoir::None
+        }
     }
 
     /// True when vertex id `v` is a wall.

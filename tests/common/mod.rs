@@ -12,29 +12,25 @@ pub fn drainage_scene(case: &Path) -> twophase::scene::Scene {
         d[k].as_float()
             .unwrap_or_else(|| panic!("{}: drainage.{k}", case.display()))
     };
-    Scene {
-        packing: case.join("packing.txt"),
-        profile: ProfileChoice::Yade,
-        surface_tension: f("surface_tension"),
-        trapping: d["isPhaseTrapped"].as_bool().unwrap(),
-        body_criterion: true,
-        reservoirs: Default::default(),
-        normalisation: NormalisationSection {
-            length: LengthSpec::Value(f("pc_norm_length")),
+    let schedule = ScheduleSetting::new(
+        twophase::drainage::ScheduleSpec::Arange {
+            start: f("pc_start"),
+            step: f("pc_step"),
+            end: f("pc_end"),
         },
-        schedule: ScheduleSection {
-            start: Some(f("pc_start")),
-            step: Some(f("pc_step")),
-            end: Some(f("pc_end")),
-            length: Some(LengthSpec::Value(f("norm_length"))),
-            ..Default::default()
-        },
-        network: Default::default(),
-        output: OutputSection {
-            plots: false,
-            vtk: false,
-            ..Default::default()
-        },
-        deformation: None,
-    }
+        Some(LengthSpec::Value(f("norm_length"))),
+    )
+    .unwrap();
+    let mut scene = Scene::new(case.join("packing.txt"), schedule);
+    scene.surface_tension = f("surface_tension");
+    scene.trapping = d["isPhaseTrapped"].as_bool().unwrap();
+    scene.normalisation = NormalisationSection {
+        length: LengthSpec::Value(f("pc_norm_length")),
+    };
+    scene.output = OutputSection {
+        plots: false,
+        vtk: false,
+        ..Default::default()
+    };
+    scene
 }

@@ -119,7 +119,7 @@ pub fn pores_vtk(
     int_array(
         &mut s,
         "reservoir",
-        &mut net.pore_reservoir.iter().map(|r| match r {
+        &mut (0..n_cells).map(|p| match net.reservoir(p) {
             crate::network::Reservoir::None => 0,
             crate::network::Reservoir::W => 1,
             crate::network::Reservoir::NW => 2,
@@ -129,22 +129,17 @@ pub fn pores_vtk(
     for v in &net.pore_void_volume {
         let _ = writeln!(s, "{v:?}");
     }
-    let (w, nw) = (
-        (n + net.reservoir_faces.wetting) as u32,
-        (n + net.reservoir_faces.non_wetting) as u32,
-    );
     for st in saved {
         let name = format!("phase_{}", st.label);
         int_array(
             &mut s,
             &name,
             &mut (0..n_cells).map(|c| {
-                let v = &net.pore_vertices[c];
                 phase_code(
                     drained_step[c],
                     trapped_step[c],
-                    v.contains(&w),
-                    v.contains(&nw),
+                    net.pore_touches_w[c],
+                    net.pore_touches_nw[c],
                     st.step,
                 ) as i64
             }),

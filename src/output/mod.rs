@@ -1,7 +1,14 @@
-//! The results directory: atomic file writes, CSV tables and `run.json`.
+//! The results directory: the contract's names ([`contract`]), its tables ([`tables`]), the
+//! figures ([`plot`]), the ParaView file ([`vtk`]), and the staging of a run's files so they
+//! are written together ([`Staged`], [`write_atomic`]).
 //!
 //! Nothing here computes physics; it only turns plain data into files that read back exactly
 //! (floats are written in Rust's shortest round-trip form).
+
+pub mod contract;
+pub mod plot;
+pub mod tables;
+pub mod vtk;
 
 use std::io::Write;
 use std::path::Path;
