@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use twophase::drainage::{Normalisation, Rules, ScheduleSpec};
 use twophase::network::ReservoirFaces;
 use twophase::profile::Profile;
-use twophase::scene::{LengthSpec, NamedLength, ProfileChoice, Scene, ScheduleSetting};
+use twophase::scene::{LengthSpec, NamedLength, Override, ProfileChoice, Scene, ScheduleSetting};
 
 #[derive(Parser)]
 #[command(name = "twophase", version, about)]
@@ -77,6 +77,11 @@ struct RunArgs {
     /// Results directory (default: the scene's output.dir, else results/<scene name>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Override one scene key, dotted (`schedule.step=0.03`, `network.msp_solver=converged`,
+    /// `deformation.dem.damping=0.2`, `trapping=false`); the value is read as TOML, else as a
+    /// string. Repeatable; paths given here are relative to the working directory.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<Override>,
 }
 
 #[derive(Args)]
@@ -181,7 +186,7 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let scene = Scene::from_file(&args.scene)?;
+    let scene = Scene::from_file_with(&args.scene, &args.set)?;
     let out = args
         .out
         .clone()

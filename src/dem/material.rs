@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 /// `poisson` is **not** Poisson's ratio: Yade uses it as the ratio of shear to normal contact
 /// stiffness of one body (`ks_i = poisson · young · r_i`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FrictMat {
     /// Young's modulus E (Pa); a body's normal contact stiffness is `E · r`.
     pub young: f64,

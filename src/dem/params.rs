@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 /// Integration and contact-detection knobs (Yade's `NewtonIntegrator`,
 /// `GlobalStiffnessTimeStepper`, collider).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DemParams {
     /// Cundall's non-viscous damping coefficient (`NewtonIntegrator.damping`; Yade's drainage
     /// example uses 0.4).
@@ -48,6 +49,7 @@ impl Default for DemParams {
 
 /// Wall servo-control knobs (Yade's `TriaxialStressController`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct WallControlParams {
     /// `stressDamping`: the wall moves by (1 − d) of the stiffness-estimated correction.
     pub stress_damping: f64,
@@ -74,6 +76,7 @@ impl Default for WallControlParams {
 /// Internal compaction: radius growth toward a target mean stress
 /// (`TriaxialStressController.internalCompaction`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CompactionParams {
     /// Target mean stress, Yade's sign (negative = compression).
     pub goal: f64,
@@ -98,6 +101,7 @@ impl Default for CompactionParams {
 
 /// When a run counts as at equilibrium (Yade's scripts: `O.run(1000); unbalancedForce() < tol`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Equilibrium {
     /// Unbalanced-force ratio below which the packing is at rest.
     pub unbalanced_tolerance: f64,

@@ -146,6 +146,7 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
             plan.scene_file.map(|p| p.display().to_string()),
         )
         .set("scene", scene)
+        .set("overrides", &scene.overrides)
         .set("packing", scene.packing.display().to_string())
         .set("surface_tension", scene.surface_tension)
         .set(

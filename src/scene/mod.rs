@@ -57,6 +57,9 @@ use crate::walls::WALL_NAMES;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+mod overrides;
+pub use overrides::Override;
+
 /// Why a scene was rejected.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -74,6 +77,8 @@ pub enum SceneError {
         key: &'static str,
         message: String,
     },
+    #[error("--set {arg}: {message}")]
+    Override { arg: String, message: String },
 }
 
 /// Which profiles a scene runs.
@@ -425,8 +430,12 @@ pub struct Scene {
     pub forces: ForcesSection,
     #[serde(default)]
     pub output: OutputSection,
-    /// A deformable skeleton (docs/coupled-protocol.md); absent: rigid.
+    /// A deformable skeleton (docs/coupled-protocol.md); absent: rigid. A partly given table
+    /// takes the protocol's values for the keys it leaves out.
     pub deformation: Option<crate::coupling::CouplingParams>,
+    /// The `--set` arguments the scene was read with (recorded in run.json; not a file key).
+    #[serde(skip)]
+    pub overrides: Vec<String>,
 }
 
 impl Scene {
@@ -446,19 +455,29 @@ impl Scene {
             forces: ForcesSection::default(),
             output: OutputSection::default(),
             deformation: None,
+            overrides: Vec::new(),
         }
     }
 
     /// Reads and validates a scene file; relative paths become relative to its directory.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+        Scene::from_file_with(path, &[])
+    }
+
+    /// Reads a scene file with `--set` overrides and validates the result. Relative paths of
+    /// the file are relative to its directory; those of an override, to the working directory.
+    pub fn from_file_with(path: &Path, overrides: &[Override]) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             file: path.to_path_buf(),
             source,
         })?;
-        let mut scene = Scene::from_toml(&text, path)?;
+        let mut scene = Scene::from_toml_with(&text, path, overrides)?;
         let base = path.parent().unwrap_or(Path::new("."));
-        scene.packing = base.join(&scene.packing);
-        if let Some(dir) = &scene.output.dir {
+        let overridden = |key: &str| overrides.iter().any(|o| o.key == key);
+        if !overridden("packing") {
+            scene.packing = base.join(&scene.packing);
+        }
+        if let (Some(dir), false) = (&scene.output.dir, overridden("output.dir")) {
             scene.output.dir = Some(base.join(dir));
         }
         Ok(scene)
@@ -466,11 +485,53 @@ impl Scene {
 
     /// Parses and validates scene text; `file` names it in errors.
     pub fn from_toml(text: &str, file: &Path) -> Result<Scene, SceneError> {
-        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Toml {
-            file: file.to_path_buf(),
-            message: e.to_string().trim_end().to_string(),
+        Scene::from_toml_with(text, file, &[])
+    }
+
+    /// Parses scene text with `--set` overrides and validates the result.
+    pub fn from_toml_with(
+        text: &str,
+        file: &Path,
+        overrides: &[Override],
+    ) -> Result<Scene, SceneError> {
+        let doc = overrides::document(text, file, overrides)?;
+        let mut scene = Scene::deserialize(toml::Value::Table(doc)).map_err(|e| {
+            let message = e.to_string();
+            let (what, path) = match message.trim_end().rsplit_once("\nin `") {
+                Some((what, path)) => (what.to_string(), path.trim_end_matches('`').to_string()),
+                None => (message.trim_end().to_string(), String::new()),
+            };
+            if let Some(o) = overrides::culprit(overrides, &path, &what) {
+                return SceneError::Override {
+                    arg: o.arg.clone(),
+                    message: what,
+                };
+            }
+            // The file's own mistake: the reader of the text names its line (when it stops at
+            // the same mistake: it does not fill partly given tables).
+            let message = match toml::from_str::<Scene>(text) {
+                Err(e) if e.to_string().contains(&what) => e.to_string().trim_end().to_string(),
+                _ if path.is_empty() => what,
+                _ => format!("`{path}`: {what}"),
+            };
+            SceneError::Toml {
+                file: file.to_path_buf(),
+                message,
+            }
         })?;
-        scene.validate(file)?;
+        scene.overrides = overrides.iter().map(|o| o.arg.clone()).collect();
+        scene.validate(file).map_err(|e| match &e {
+            SceneError::Invalid { key, message, .. } => {
+                match overrides::culprit(overrides, key, message) {
+                    Some(o) => SceneError::Override {
+                        arg: o.arg.clone(),
+                        message: format!("`{key}`: {message}"),
+                    },
+                    None => e,
+                }
+            }
+            _ => e,
+        })?;
         Ok(scene)
     }
 
