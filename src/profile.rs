@@ -35,7 +35,7 @@ impl Profile {
 }
 
 /// The switches of one run, by stage.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ProfileOptions {
     pub network: NetworkOptions,
     pub drainage: DrainageOptions,
@@ -141,26 +141,37 @@ pub enum TrappingAt {
     /// Yade's stepped `invasion()`: every pore reachable at a step's pc drains within the step
     /// (closure), and trapping is decided once, at the end of the step.
     StepEnd,
-    /// Event-resolved invasion percolation: the pores drain one Haines jump at a time in the
-    /// order of their entry pressures, and a W cluster is trapped the moment it loses its last
-    /// path to the W reservoir; the schedule only samples that history.
+    /// Event-resolved invasion percolation, trapping decided after each pressure level: the
+    /// whole burst of the front at one quasi-static pc (entry pressures equal within
+    /// `tie_tolerance`), cascade included. Independent of sphere and throat numbering.
+    Level,
+    /// Event-resolved, trapping decided after every single Haines jump, also between the
+    /// members of a burst at one pc — whose order (and so the trapped set) then follows the
+    /// throat numbering where entry pressures tie.
     Event,
 }
 
 /// Every drainage switch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrainageOptions {
     pub trapping_at: TrappingAt,
+    /// `level` trapping: running maxima within this relative distance of a level's first one
+    /// belong to the level (0: bitwise ties only).
+    pub tie_tolerance: f64,
 }
+
+/// The default `drainage.tie_tolerance` (see `docs/extremes.md` for the measurement).
+pub const DEFAULT_TIE_TOLERANCE: f64 = 1e-12;
 
 impl DrainageOptions {
     pub fn for_profile(profile: Profile) -> Self {
         DrainageOptions {
             trapping_at: match profile {
                 Profile::Yade => TrappingAt::StepEnd,
-                Profile::Exact => TrappingAt::Event,
+                Profile::Exact => TrappingAt::Level,
             },
+            tie_tolerance: DEFAULT_TIE_TOLERANCE,
         }
     }
 }

@@ -49,7 +49,7 @@ fn exact_profile_writes_all_tables() {
     let events = std::fs::read_to_string(out.path().join("events.csv")).unwrap();
     assert_eq!(
         events,
-        "order,pc,entry_pressure,throat,id,n_trapped\n0,1.0,1.0,0,1,1\n1,2.0,2.0,1,2,0\n"
+        "order,pc,entry_pressure,throat,id,n_trapped,level\n0,1.0,1.0,0,1,1,0\n1,2.0,2.0,1,2,0,1\n"
     );
     assert!(out.path().join("pore_events.csv").exists());
 }

@@ -750,7 +750,7 @@ proptest! {
         let results = [
             drain_stepped(&net, Rules::YADE, &s).unwrap(),
             ev.at_schedule(&net, &s).unwrap(),
-            ev.per_event(&net, Normalisation::default()).unwrap(),
+            ev.per_level(&net, Normalisation::default()).unwrap(),
             drain_yade_protocol(&net, Rules::YADE, Normalisation::default()).unwrap(),
         ];
         for r in &results {

@@ -63,7 +63,7 @@ fn chain_strict_and_nonstrict_in_both_profiles() {
     assert_eq!(ev.events.len(), 4);
     assert_eq!(ev.events[3].pore, 4);
     assert_eq!(ev.invasion_pc(4), Some(9.0));
-    let per = ev.per_event(&net, Normalisation::default()).unwrap();
+    let per = ev.per_level(&net, Normalisation::default()).unwrap();
     assert_eq!(per.drained_step[4], N, "an outlet stays wetting");
     assert_eq!(sw(&per), vec![2.0 / 3.0, 1.0 / 3.0, 0.0, 0.0]);
 }
@@ -198,7 +198,7 @@ fn openpnm_outlets_are_passable_wetting_and_never_trapped() {
         vec![1, 2]
     );
     assert_eq!(ev.trapped, vec![None, None, None]);
-    let r = ev.per_event(&n, Normalisation::default()).unwrap();
+    let r = ev.per_level(&n, Normalisation::default()).unwrap();
     assert_eq!(r.drained_step, vec![0, N, 1]);
     // Yade's convention: the W reservoir is a wall the front cannot cross
     let ev = invade_events(&n, Rules::YADE).unwrap();
@@ -266,8 +266,10 @@ fn drain_dispatches_profiles_and_schedules() {
         norm,
     )
     .unwrap();
-    assert_eq!(d.result.wrc.len(), 3);
-    assert_eq!(d.result.wrc[2].pc_norm, 3.0 * 0.5 / 2.0);
+    // one row per pressure level: pores 2 and 3 drain in the burst at 3 (3 is entered at 2
+    // < 3 within it)
+    assert_eq!(d.result.wrc.len(), 2);
+    assert_eq!(d.result.wrc[1].pc_norm, 3.0 * 0.5 / 2.0);
     assert!(d.events.is_some());
     let d = drain(
         &n,

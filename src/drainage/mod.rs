@@ -10,7 +10,7 @@
 //!   O((N + T) log T + K) rather than Yade's O(N) per step.
 //! * `exact` profile — [`invade_events`]: event-resolved invasion percolation, trapping at the
 //!   event that cuts a cluster off; read at any schedule with [`EventResult::at_schedule`] or
-//!   one row per event with [`EventResult::per_event`].
+//!   one row per event with [`EventResult::per_level`].
 //! * [`Rules`] switch the conventions: [`Rules::YADE`] or [`Rules::OPENPNM`] (`≥`, the front
 //!   passes through outlets, which stay wetting).
 //!
@@ -25,7 +25,7 @@ mod schedule;
 mod stepped;
 mod trapping;
 
-pub use events::{invade_events, EventResult, InvasionEvent, Trapping};
+pub use events::{invade_events, invade_levels, EventResult, InvasionEvent, Trapping};
 pub use network::{Criterion, DrainageNetwork, Rules};
 pub use result::{DrainageResult, WrcRow, NEVER};
 pub use schedule::{numpy_arange, Normalisation, Schedule, ScheduleSpec};
@@ -68,6 +68,8 @@ pub enum DrainageError {
     ProtocolStalled { pc: f64 },
     #[error("Yade's protocol schedule did not converge (a bug: please report)")]
     ProtocolDidNotConverge,
+    #[error("tie tolerance {0} must be a finite number ≥ 0")]
+    BadTieTolerance(f64),
 }
 
 /// A drainage with, for the exact profile, its events.
@@ -82,7 +84,8 @@ pub struct Drainage {
 /// | `trapping_at` | `None` (events) | a schedule |
 /// |---|---|---|
 /// | `step-end` | Yade's protocol ([`drain_yade_protocol`]) | [`drain_stepped`] |
-/// | `event` | one row per Haines jump ([`EventResult::per_event`]) | [`EventResult::at_schedule`] |
+/// | `level` | one row per pressure level ([`invade_levels`], [`EventResult::per_level`]) | [`EventResult::at_schedule`] |
+/// | `event` | one row per Haines jump ([`invade_events`], [`EventResult::per_level`]) | [`EventResult::at_schedule`] |
 ///
 /// `norm` gives the events' `pc_norm`.
 pub fn drain(
@@ -103,10 +106,13 @@ pub fn drain(
                 events: None,
             })
         }
-        TrappingAt::Event => {
-            let ev = invade_events(net, rules)?;
+        TrappingAt::Event | TrappingAt::Level => {
+            let ev = match options.trapping_at {
+                TrappingAt::Level => invade_levels(net, rules, options.tie_tolerance)?,
+                _ => invade_events(net, rules)?,
+            };
             let result = match schedule {
-                None => ev.per_event(net, norm)?,
+                None => ev.per_level(net, norm)?,
                 Some(s) => ev.at_schedule(net, s)?,
             };
             Ok(Drainage {

@@ -62,7 +62,7 @@ pub const PORE_STATES_COLUMNS: [&str; 2] = ["drained_step", "trapped_step"];
 pub const EVENTS: &str = "events.csv";
 /// `events.csv`: these, the key of the pore entered, then [`EVENTS_LAST`].
 pub const EVENTS_COLUMNS: [&str; 4] = ["order", "pc", "entry_pressure", "throat"];
-pub const EVENTS_LAST: &str = "n_trapped";
+pub const EVENTS_LAST: [&str; 2] = ["n_trapped", "level"];
 
 /// Per pore, the event that invaded it and the one that trapped it.
 pub const PORE_EVENTS: &str = "pore_events.csv";

@@ -176,14 +176,15 @@ pub fn pore_states_csv(keys: PoreKeys, result: &DrainageResult) -> Result<String
     Ok(s)
 }
 
-/// `order,pc,entry_pressure,throat,<key of the pore entered>,n_trapped`.
+/// `order,pc,entry_pressure,throat,<key of the pore entered>,n_trapped,level`: every Haines
+/// jump in order, with the quasi-static pc of its pressure level.
 pub fn events_csv(keys: PoreKeys, events: &EventResult) -> Result<String, TableError> {
     keys.check(events.invasion_event.len())?;
-    let mut s = keys.header(&c::EVENTS_COLUMNS, &[c::EVENTS_LAST]);
+    let mut s = keys.header(&c::EVENTS_COLUMNS, &c::EVENTS_LAST);
     for (i, e) in events.events.iter().enumerate() {
         let _ = write!(s, "{i},{:?},{:?},{},", e.pc, e.entry_pressure, e.throat);
         keys.write(e.pore as usize, &mut s);
-        let _ = writeln!(s, ",{}", e.n_trapped);
+        let _ = writeln!(s, ",{},{}", e.n_trapped, e.level);
     }
     Ok(s)
 }
@@ -300,7 +301,7 @@ mod tests {
     fn tables_round_trip_floats_and_name_pores() {
         let net = net();
         let ev = invade_events(&net, Rules::YADE).unwrap();
-        let r = ev.per_event(&net, Normalisation::default()).unwrap();
+        let r = ev.per_level(&net, Normalisation::default()).unwrap();
         let wrc = wrc_csv(&r, None);
         let lines: Vec<&str> = wrc.lines().collect();
         assert_eq!(
@@ -325,7 +326,7 @@ mod tests {
         let e = events_csv(PoreKeys::Vertices(&verts), &ev).unwrap();
         assert_eq!(
             e,
-            "order,pc,entry_pressure,throat,v0,v1,v2,v3,n_trapped\n0,0.1,0.1,0,1,2,3,4,1\n"
+            "order,pc,entry_pressure,throat,v0,v1,v2,v3,n_trapped,level\n0,0.1,0.1,0,1,2,3,4,1,0\n"
         );
         let pe = pore_events_csv(PoreKeys::Ids(&ids), &ev).unwrap();
         assert!(
@@ -344,7 +345,7 @@ mod tests {
         let net = net();
         let r = invade_events(&net, Rules::YADE)
             .unwrap()
-            .per_event(&net, Normalisation::default())
+            .per_level(&net, Normalisation::default())
             .unwrap();
         let step = CoupledStep {
             strain_yy: -1e-4,

@@ -99,6 +99,11 @@ impl Record {
         )
         .count("steps", d.result.wrc.len())
         .count("events", d.events.as_ref().map(|e| e.events.len()))
+        .count("levels", d.events.as_ref().map(|e| e.n_levels))
+        .count(
+            "multi_event_levels",
+            d.events.as_ref().map(|e| e.n_multi_event_levels),
+        )
     }
 
     pub fn timings(self, t: Timings) -> Record {

@@ -321,7 +321,10 @@ pub struct NetworkSection {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrainageSection {
+    /// `step-end`, `level` or `event`.
     pub trapping_at: Option<TrappingAt>,
+    /// Relative tolerance of equal entry pressures for `level` trapping.
+    pub tie_tolerance: Option<f64>,
 }
 
 /// `[forces]`: the fluid forces of `forces.csv` and of the skeleton's loading.
@@ -576,6 +579,14 @@ impl Scene {
         }
         ScheduleSetting::new(self.schedule.spec.clone(), self.schedule.length.clone())
             .map_err(|e| invalid("schedule", e))?;
+        if let Some(t) = self.drainage.tie_tolerance {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(invalid(
+                    "drainage.tie_tolerance",
+                    format!("{t} must be a finite number ≥ 0"),
+                ));
+            }
+        }
         if self.deformation.is_some() && self.schedule.spec == ScheduleSpec::Events {
             return Err(invalid(
                 "deformation",
@@ -598,6 +609,7 @@ impl Scene {
         net.solid_volume = n.solid_volume.unwrap_or(net.solid_volume);
         let d = &mut o.drainage;
         d.trapping_at = self.drainage.trapping_at.unwrap_or(d.trapping_at);
+        d.tie_tolerance = self.drainage.tie_tolerance.unwrap_or(d.tie_tolerance);
         let f = &mut o.forces;
         f.method = self.forces.method.unwrap_or(f.method);
         f.contact_lines = self.forces.contact_lines.unwrap_or(f.contact_lines);
@@ -719,6 +731,10 @@ mod tests {
         // solid volumes are their own switch: they do not follow the body radius
         assert_eq!(o.network.solid_volume, SolidVolumeMethod::YadeFarCentres);
         assert_eq!(o.drainage.trapping_at, TrappingAt::Event);
+        assert_eq!(
+            Profile::Exact.options().drainage.trapping_at,
+            TrappingAt::Level
+        );
         assert_eq!(o.forces.method, ForceMethod::YadePressure);
         assert_eq!(o.forces.contact_lines, ContactLines::SolidLines);
     }
