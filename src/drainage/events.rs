@@ -405,7 +405,7 @@ mod tests {
     /// NW(0) – a(1) and NW – b(2) at the same key 2; b's only wetting path to W(3) runs
     /// through a. Which throat is listed first decides the per-event result.
     fn tie(a_first: bool, b_key: f64) -> DrainageNetwork {
-        let mut throats = vec![([0, 1], 2.0), ([0, 2], b_key), ([1, 2], 9.0), ([1, 3], 9.0)];
+        let mut throats = [([0, 1], 2.0), ([0, 2], b_key), ([1, 2], 9.0), ([1, 3], 9.0)];
         if !a_first {
             throats.swap(0, 1);
         }
