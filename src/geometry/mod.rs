@@ -13,6 +13,7 @@ pub mod exact_clearance;
 pub mod exact_msp;
 pub mod exact_wall_msp;
 pub mod inscribed_circle;
+pub mod linalg;
 pub mod msp;
 pub mod solid_angle;
 pub mod vec3;
