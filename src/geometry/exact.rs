@@ -15,7 +15,7 @@
 // `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::exact_clearance::{max_clearance, tangent_balls, Normalization, Region, Solid};
+use super::exact_clearance::{max_clearance, tangent_balls, LocalCoordinates, Region, Solid};
 use super::msp::MspBranch;
 use super::{CellVertex, Vec3};
 
@@ -63,12 +63,12 @@ pub(crate) fn solid_of(v: &CellVertex) -> Solid {
 
 /// The region spanned by vertices: sphere centres as points, outward wall normals as
 /// directions (the limit of Yade's far wall centres).
-pub(crate) fn region_of(vertices: &[CellVertex], norm: &Normalization) -> Region {
+pub(crate) fn region_of(vertices: &[CellVertex], coords: &LocalCoordinates) -> Region {
     let mut points = Vec::with_capacity(4);
     let mut dirs = Vec::with_capacity(3);
     for v in vertices {
         match v {
-            CellVertex::Sphere { center, .. } => points.push(norm.point(center)),
+            CellVertex::Sphere { center, .. } => points.push(coords.point(center)),
             CellVertex::Wall(w) => {
                 let n = w.normal();
                 dirs.push([-n[0], -n[1], -n[2]]);
@@ -118,21 +118,21 @@ pub(crate) fn region_of(vertices: &[CellVertex], norm: &Normalization) -> Region
 /// (spec §3): on n1000 the median is 0.50 δ, the maximum 0.9998 δ, for 0, 1, 2 and 3 walls.
 pub fn body_radius_exact(v: &[CellVertex; 4]) -> ExactBody {
     let raw: Vec<Solid> = v.iter().map(solid_of).collect();
-    let norm = Normalization::of(&raw);
-    let solids: Vec<Solid> = raw.iter().map(|s| norm.solid(s)).collect();
-    let region = region_of(v, &norm);
+    let coords = LocalCoordinates::of(&raw);
+    let solids: Vec<Solid> = raw.iter().map(|s| coords.solid(s)).collect();
+    let region = region_of(v, &coords);
     let unscale = |p: &Vec3| -> Vec3 {
         [
-            p[0] * norm.scale + norm.origin[0],
-            p[1] * norm.scale + norm.origin[1],
-            p[2] * norm.scale + norm.origin[2],
+            p[0] * coords.scale + coords.origin[0],
+            p[1] * coords.scale + coords.origin[1],
+            p[2] * coords.scale + coords.origin[2],
         ]
     };
     let roots = tangent_balls(&solids, &region);
     let positive = || roots.iter().flatten().filter(|(b, _)| b.radius > 0.0);
-    let smallest = positive().next().map(|(b, _)| b.radius * norm.scale);
+    let smallest = positive().next().map(|(b, _)| b.radius * coords.scale);
     if let Some((ball, _)) = positive().find(|(_, inside)| *inside) {
-        let radius = ball.radius * norm.scale;
+        let radius = ball.radius * coords.scale;
         return ExactBody {
             radius,
             tangent: true,
@@ -141,7 +141,7 @@ pub fn body_radius_exact(v: &[CellVertex; 4]) -> ExactBody {
         };
     }
     let (radius, center) = match max_clearance(&solids, &region) {
-        Some(ball) => (ball.radius.max(0.0) * norm.scale, unscale(&ball.center)),
+        Some(ball) => (ball.radius.max(0.0) * coords.scale, unscale(&ball.center)),
         None => (0.0, v[0].point()),
     };
     ExactBody {
@@ -167,19 +167,19 @@ pub struct TangentBall {
 /// [`body_radius_exact`] (Yade's scan approaches the smallest of these, wherever its centre).
 pub fn tangent_balls_of(vertices: &[CellVertex]) -> Vec<TangentBall> {
     let raw: Vec<Solid> = vertices.iter().map(solid_of).collect();
-    let norm = Normalization::of(&raw);
-    let solids: Vec<Solid> = raw.iter().map(|s| norm.solid(s)).collect();
-    let region = region_of(vertices, &norm);
+    let coords = LocalCoordinates::of(&raw);
+    let solids: Vec<Solid> = raw.iter().map(|s| coords.solid(s)).collect();
+    let region = region_of(vertices, &coords);
     tangent_balls(&solids, &region)
         .into_iter()
         .flatten()
         .filter(|(b, _)| b.radius > 0.0)
         .map(|(b, inside)| TangentBall {
-            radius: b.radius * norm.scale,
+            radius: b.radius * coords.scale,
             center: [
-                b.center[0] * norm.scale + norm.origin[0],
-                b.center[1] * norm.scale + norm.origin[1],
-                b.center[2] * norm.scale + norm.origin[2],
+                b.center[0] * coords.scale + coords.origin[0],
+                b.center[1] * coords.scale + coords.origin[1],
+                b.center[2] * coords.scale + coords.origin[2],
             ],
             in_region: inside,
         })
@@ -211,9 +211,9 @@ pub fn msp_wall_facet(v: &[CellVertex; 3]) -> ExactMsp {
 /// overlaps none of the solids; 0 when the solids cover the region.
 pub(crate) fn facet_inscribed_radius(vertices: &[CellVertex]) -> f64 {
     let raw: Vec<Solid> = vertices.iter().map(solid_of).collect();
-    let norm = Normalization::of(&raw);
-    let solids: Vec<Solid> = raw.iter().map(|s| norm.solid(s)).collect();
-    let region = region_of(vertices, &norm);
+    let coords = LocalCoordinates::of(&raw);
+    let solids: Vec<Solid> = raw.iter().map(|s| coords.solid(s)).collect();
+    let region = region_of(vertices, &coords);
     let tangent = tangent_balls(&solids, &region)
         .into_iter()
         .flatten()
@@ -223,7 +223,7 @@ pub(crate) fn facet_inscribed_radius(vertices: &[CellVertex]) -> f64 {
         Some(r) => r,
         None => max_clearance(&solids, &region).map_or(0.0, |b| b.radius.max(0.0)),
     };
-    r * norm.scale
+    r * coords.scale
 }
 
 #[cfg(test)]

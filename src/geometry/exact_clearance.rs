@@ -592,15 +592,16 @@ pub(crate) fn max_clearance(solids: &[Solid], region: &Region) -> Option<Ball> {
     })
 }
 
-/// Centring and scaling of a small problem: points p ↦ (p − origin)/s, lengths ↦ l/s, with s
-/// a power of two.
+/// The local coordinates of a small problem, centred and scaled: points p ↦ (p − origin)/s,
+/// lengths ↦ l/s, with s a power of two (so scaling is exact). Not to be confused with
+/// drainage's `Normalisation` (γ and the length of the dimensionless pc).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Normalization {
+pub(crate) struct LocalCoordinates {
     pub(crate) origin: Vec3,
     pub(crate) scale: f64,
 }
 
-impl Normalization {
+impl LocalCoordinates {
     /// Origin at the mean of the sphere centres; scale the power of two nearest to the
     /// largest of |c − origin| + r and the planes' distances to the origin (1 if that is 0 or
     /// not finite).
@@ -629,7 +630,7 @@ impl Normalization {
         } else {
             1.0
         };
-        Normalization { origin, scale }
+        LocalCoordinates { origin, scale }
     }
 
     pub(crate) fn point(&self, p: &Vec3) -> Vec3 {
