@@ -1,5 +1,6 @@
-//! MS-P between three spheres, converged (exact profile), and the bracketed root solver that
-//! the wall cross-sections share.
+//! MS-P between three spheres, converged (exact profile), and what the wall cross-sections
+//! ([`super::exact_wall_msp`]) share with it: the result type [`ExactMsp`], the facet's
+//! inscribed circle (the top of the bracket), the decision tree and the bracketed root solver.
 //!
 //! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (spec §4.2): the same terms as
 //! [`MspTriangle::delta_force`], on the same [`MspTriangle`] geometry. What changes is how it is
@@ -12,12 +13,45 @@
 // `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::exact::{facet_inscribed_radius, ExactMsp};
 use std::f64::consts::PI;
 
+use super::exact_clearance::{max_clearance, tangent_balls, LocalCoordinates, Solid};
+use super::exact_solids::{region_of, solid_of};
 use super::msp::{MspBranch, MspTriangle};
 use super::vec3::{cross, dot, norm, sub, Vec3};
 use super::CellVertex;
+
+/// An exact MS-P result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactMsp {
+    pub radius: f64,
+    pub branch: MspBranch,
+    /// |ΔF(r)| / L(r) at the returned radius (∞ for a closed throat, radius 0).
+    pub residual: f64,
+}
+
+/// The inscribed circle of a facet for the top of the MS-P bracket: the smallest positive
+/// circle in the facet plane tangent to its solids (discs of the spheres, lines of the walls),
+/// wherever its centre lies (on real facets there is exactly one positive root, Yade's
+/// inscribed circle; its centre is outside the triangle on ~12 % of the facets of a dense
+/// packing). Without a positive root, the largest circle centred in the facet region that
+/// overlaps none of the solids; 0 when the solids cover the region.
+pub(crate) fn facet_inscribed_radius(vertices: &[CellVertex]) -> f64 {
+    let raw: Vec<Solid> = vertices.iter().map(solid_of).collect();
+    let coords = LocalCoordinates::of(&raw);
+    let solids: Vec<Solid> = raw.iter().map(|s| coords.solid(s)).collect();
+    let region = region_of(vertices, &coords);
+    let tangent = tangent_balls(&solids, &region)
+        .into_iter()
+        .flatten()
+        .map(|(b, _)| b.radius)
+        .find(|&r| r > 0.0);
+    let r = match tangent {
+        Some(r) => r,
+        None => max_clearance(&solids, &region).map_or(0.0, |b| b.radius.max(0.0)),
+    };
+    r * coords.scale
+}
 
 /// Bottom of the bracket, relative to its top, when no pair of solids has a gap.
 pub(crate) const NO_GAP_FLOOR: f64 = 1.0 / (1u64 << 40) as f64;
@@ -256,6 +290,13 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
     } else {
         f64::INFINITY
     }
+}
+
+/// MS-P between three spheres with the root converged to ≤ 1e-14 relative.
+///
+/// See [`msp_three_spheres`] for the formulation, bracket and extremes.
+pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> ExactMsp {
+    msp_three_spheres(pa, ra, pb, rb, pc, rc)
 }
 
 /// MS-P between three spheres, converged (the exact profile's `msp_exact`).
@@ -614,7 +655,7 @@ mod tests {
     fn random_throats_against_yade() {
         // Yade's branch is kept; on the Bisect branch Yade is within its tolerance
         // 1e-6·r_max of the converged root; on the others both return the same radius.
-        let mut rng = crate::geometry::exact::test_support::Rng(3);
+        let mut rng = crate::geometry::test_support::Rng(3);
         let (mut rel, mut branches, mut closed, mut no_circle) = (Vec::new(), [0usize; 3], 0, 0);
         for _ in 0..3000 {
             // Three spheres at distances (rᵢ + rⱼ)(1 + u), u ∈ [−0.03, 0.3]: touching,

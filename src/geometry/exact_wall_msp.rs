@@ -40,7 +40,7 @@
 //!
 //! Each term is the three-sphere term with the third sphere's radius taken to ∞ (the arc of a
 //! huge circle becomes the wall segment, its sector minus the triangle the trapezoid), so a
-//! wall replaced by a sphere of radius R in [`super::exact::msp_exact`] converges to this
+//! wall replaced by a sphere of radius R in [`super::exact_msp::msp_exact`] converges to this
 //! result as 1/R (tested: the difference is 1.44e-3/R for the reference facet).
 //!
 //! A flaw shared with Yade's sphere-pair term, kept for consistency: just above a pair's
@@ -66,8 +66,10 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-use super::exact::{facet_inscribed_radius, ExactMsp};
-use super::exact_msp::{decide, half_gap, msp_three_spheres, residual, stable_angle, NO_GAP_FLOOR};
+use super::exact_msp::{
+    decide, facet_inscribed_radius, half_gap, msp_three_spheres, residual, stable_angle, ExactMsp,
+    NO_GAP_FLOOR,
+};
 use super::inscribed_circle::inscribed_radius_yade;
 use super::msp::MspBranch;
 use super::vec3::{dot, norm, scale, sub};
@@ -224,6 +226,16 @@ fn solve(
     }
 }
 
+/// MS-P of a throat with one or two wall vertices, the walls as planes.
+///
+/// See the module documentation for the cross-sections and their force balance. A facet
+/// without a wall is passed to [`super::exact_msp::msp_exact`]; a facet with three wall
+/// vertices (only ever towards an infinite cell, never a throat) gives radius 0 ("never
+/// invaded", as Yade's hull facets), branch `Rmax`, residual ∞.
+pub fn msp_wall_facet(v: &[CellVertex; 3]) -> ExactMsp {
+    msp_with_walls(v)
+}
+
 /// MS-P of a facet with wall vertices, the walls as planes (see the module documentation).
 pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
     let mut spheres = Vec::with_capacity(3);
@@ -292,9 +304,8 @@ mod tests {
     // Reference values are quoted with the 20 digits the 40-digit script printed.
     #![allow(clippy::excessive_precision)]
     use super::*;
-    use crate::geometry::exact::msp_exact;
-    use crate::geometry::exact::test_support::{scaled, sphere, wall, wall_far, Rng};
-    use crate::geometry::exact_msp::{accurate_triangle, triangle_perimeter_and_area};
+    use crate::geometry::exact_msp::{accurate_triangle, msp_exact, triangle_perimeter_and_area};
+    use crate::geometry::test_support::{scaled, sphere, wall, wall_far, Rng};
     use crate::geometry::Vec3;
     use approx::assert_relative_eq;
 

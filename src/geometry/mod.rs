@@ -9,13 +9,17 @@
 pub mod body_radius;
 pub mod cell_volume;
 pub mod exact;
+pub mod exact_body;
 pub mod exact_clearance;
 pub mod exact_msp;
+pub mod exact_solids;
 pub mod exact_wall_msp;
 pub mod inscribed_circle;
 pub mod linalg;
 pub mod msp;
 pub mod solid_angle;
+#[cfg(test)]
+pub(crate) mod test_support;
 pub mod vec3;
 
 pub use vec3::Vec3;
