@@ -18,7 +18,7 @@ impl Gate {
     pub fn at_most(value: Option<f64>, limit: f64) -> Gate {
         let passed = value.is_some_and(|v| v <= limit);
         Gate {
-            tolerance: format!("≤ {}", super::report::number(limit)),
+            tolerance: format!("≤ {}", super::format::number(limit)),
             passed,
             reason: if value.is_none() {
                 Some("nothing to compare".into())

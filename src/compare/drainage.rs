@@ -4,9 +4,9 @@
 
 use super::agreement::{Gate, Note, Section};
 use super::error::CompareError;
+use super::format::{number, percent};
 use super::matching::{match_rows, Indexed, Key, Keyed};
 use super::quantity::{compare_pairs, exact_column, float_column, key_sets};
-use super::report::number;
 use super::stats::{absolute_difference, relative_difference};
 use super::table::{columns, CsvTable};
 use super::tolerances::Tolerances;
@@ -261,14 +261,6 @@ pub(crate) fn read_states(path: &Path) -> Result<Indexed<PoreState>, CompareErro
         Ok(())
     })?;
     Indexed::new(t.path(), rows)
-}
-
-fn percent(part: usize, whole: usize) -> String {
-    if whole == 0 {
-        "—".into()
-    } else {
-        format!("{:.2} %", 100.0 * part as f64 / whole as f64)
-    }
 }
 
 pub(crate) fn compare_states(

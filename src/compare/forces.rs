@@ -3,9 +3,9 @@
 
 use super::agreement::{Gate, Note, Section};
 use super::error::CompareError;
+use super::format::{number, vector};
 use super::matching::{match_rows, Indexed, Key, Keyed};
 use super::quantity::{compare_pairs, key_sets};
-use super::report::number;
 use super::stats::NonFinite;
 use super::table::{columns, CsvTable};
 use super::tolerances::Tolerances;
@@ -51,10 +51,6 @@ pub(crate) fn read(path: &Path) -> Result<Indexed<Force>, CompareError> {
 
 fn norm(f: &[f64; 3]) -> f64 {
     (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()
-}
-
-fn show(f: &[f64; 3]) -> String {
-    format!("({}, {}, {})", number(f[0]), number(f[1]), number(f[2]))
 }
 
 /// The largest finite |F| of every step, over both sides.
@@ -107,8 +103,8 @@ pub(crate) fn compare(a: &Indexed<Force>, b: &Indexed<Force>, tol: Option<&Toler
         b,
         &m,
         |x, y| force_difference(&x.f, &y.f, scale[&x.step]),
-        |x| show(&x.f),
-        |y| show(&y.f),
+        |x| vector(&x.f),
+        |y| vector(&y.f),
     );
     let mut row = c.row;
     if let Some((i, _)) = c.worst_pair {

@@ -18,12 +18,15 @@
 //! Files by concern: `table` (CSV reading), `matching` (keys), `stats` (differences and their
 //! summaries), `quantity` (the comparisons all tables share), `pores`, `throats`, `drainage`
 //! (WRC and pore states), `forces`, `strain`, `provenance` (run.json), `tolerances`,
-//! `agreement` (the result as data) and `report` (Markdown).
+//! `agreement` (the result as data), `format` (how numbers are written) and `report`
+//! (Markdown). Imports go one way: `format` is used by `agreement`, `agreement` by the
+//! per-file comparisons and by `report`, and nothing imports `report` but this file.
 
 mod agreement;
 mod drainage;
 mod error;
 mod forces;
+mod format;
 mod matching;
 mod pores;
 mod provenance;
@@ -37,7 +40,7 @@ mod tolerances;
 
 pub use agreement::{Agreement, FileStatus, Gate, Note, ProvenanceField, Row, Section, Worst};
 pub use error::CompareError;
-pub use report::{number, statistic};
+pub use format::{number, statistic};
 pub use stats::{relative_difference, summarize, NonFinite, Summary};
 pub use strain::SWELL_FRACTION;
 pub use tolerances::{

@@ -3,8 +3,8 @@
 //! first mismatches).
 
 use super::agreement::{Note, Row, Worst};
+use super::format::number;
 use super::matching::{Indexed, Key, Keyed, Matching};
-use super::report::number;
 use super::stats::{summarize, NonFinite};
 use std::fmt::Display;
 

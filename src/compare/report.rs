@@ -1,37 +1,9 @@
-//! The Markdown agreement report and the short stdout summary, rendered from an [`Agreement`];
-//! and the number formats both use.
+//! The Markdown agreement report and the short stdout summary, rendered from an [`Agreement`]
+//! (numbers formatted by `format`).
 
 use super::agreement::{Agreement, Row};
+use super::format::statistic;
 use std::fmt::Write as _;
-
-/// A value as it was read: shortest round-trip form, in exponent form when very small or large.
-pub fn number(v: f64) -> String {
-    if v.is_nan() {
-        "NaN".into()
-    } else if v.is_infinite() {
-        if v > 0.0 { "inf" } else { "-inf" }.into()
-    } else if v == 0.0 {
-        "0".into()
-    } else if (1e-4..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
-/// A statistic, to three significant digits.
-pub fn statistic(v: f64) -> String {
-    if !v.is_finite() || v == 0.0 {
-        return number(v);
-    }
-    let a = v.abs();
-    if (1e-3..1e4).contains(&a) {
-        let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
-        format!("{v:.decimals$}")
-    } else {
-        format!("{v:.2e}")
-    }
-}
 
 fn cell(text: &str) -> String {
     text.replace('|', "\\|").replace('\n', " ")
@@ -211,27 +183,6 @@ impl Agreement {
 mod tests {
     use super::super::agreement::{Gate, Note, Section, Worst};
     use super::*;
-
-    #[test]
-    fn numbers_round_trip() {
-        for v in [1e-12, 0.1, 1.0 / 3.0, 123456.789, 1e300, -2.5e-7, 5e-324] {
-            assert_eq!(number(v).parse::<f64>().unwrap(), v, "{}", number(v));
-        }
-        assert_eq!(number(0.0), "0");
-        assert_eq!(number(1e-12), "1e-12");
-        assert_eq!(number(0.25), "0.25");
-        assert_eq!(number(f64::NAN), "NaN");
-        assert_eq!(number(f64::NEG_INFINITY), "-inf");
-    }
-
-    #[test]
-    fn statistics_have_three_significant_digits() {
-        assert_eq!(statistic(1.0 / 3.0), "0.333");
-        assert_eq!(statistic(12.345), "12.3");
-        assert_eq!(statistic(3.21e-13), "3.21e-13");
-        assert_eq!(statistic(0.0), "0");
-        assert_eq!(statistic(f64::INFINITY), "inf");
-    }
 
     fn agreement() -> Agreement {
         let mut s = Section::new("pores.csv");

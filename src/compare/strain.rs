@@ -8,8 +8,8 @@
 
 use super::agreement::{Gate, Note, Row, Section, Worst};
 use super::drainage::{WrcRow, WrcTable, STRAIN_COLUMN, WRC_FILE};
+use super::format::number;
 use super::matching::match_rows;
-use super::report::number;
 use super::stats::{absolute_difference, relative_to_first, summarize};
 use super::tolerances::Tolerances;
 
