@@ -1,7 +1,12 @@
 # twophase — the few commands a user needs. Run from the repository root.
 #
 #   make run        the default scene: installs CGAL if missing, builds, runs, prints a summary
-#   make test       the test suite (what CI runs)
+#   make test       the test suite (what CI runs); every property test draws its cases from one
+#                   fixed seed (tests/common/proptest_seed.rs), so a run meets the same cases
+#   make proptest-long  the property tests with a fresh random seed (printed; rerun a failure with
+#                   PROPTEST_RNG_SEED=<seed> make proptest-long) and many more cases
+#                   (PROPTEST_LONG_CASES, _DRAINAGE_CASES, _FORCES_CASES; ~1 min); a failing case
+#                   is saved to the test's *.proptest-regressions, which every run replays first
 #   make bench      Rust vs Yade timings, measured in the same run, printed as ratios (~25 min;
 #                   DEM_BENCH_40K=0, DEM_BENCH_PACK=0, COUPLED_BENCH_40K=0 skip the 40k rows)
 #   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
@@ -12,8 +17,11 @@ BIN     := target/release/twophase
 RESULTS ?= results
 PROFILE ?= yade
 CASES   := loose30 n1000 n5000
+PROPTEST_LONG_CASES          ?= 200000
+PROPTEST_LONG_DRAINAGE_CASES ?= 50000
+PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test bench match reference deps deps-yade build clean-results
+.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results
 
 build: deps
 	$(CARGO) build --release
@@ -37,6 +45,18 @@ run: build
 
 test: deps
 	$(CARGO) test --release
+
+# proptest reads PROPTEST_RNG_SEED and PROPTEST_CASES on top of the in-code configuration; the
+# reject budget grows with the cases (prop_assume discards up to a third of the drainage cases).
+proptest-long: deps
+	@seed=$${PROPTEST_RNG_SEED:-$$(od -An -N8 -tu8 /dev/urandom | tr -d ' ')}; \
+	echo "proptest-long: PROPTEST_RNG_SEED=$$seed"; \
+	export PROPTEST_RNG_SEED=$$seed PROPTEST_MAX_GLOBAL_REJECTS=100000000; \
+	PROPTEST_CASES=$(PROPTEST_LONG_CASES) $(CARGO) test --release --lib geometry && \
+	PROPTEST_CASES=$(PROPTEST_LONG_CASES) $(CARGO) test --release --test kernel_properties && \
+	PROPTEST_CASES=$(PROPTEST_LONG_DRAINAGE_CASES) $(CARGO) test --release --test drainage_oracle && \
+	PROPTEST_CASES=$(PROPTEST_LONG_FORCES_CASES) $(CARGO) test --release --test forces_properties && \
+	echo "proptest-long: passed with PROPTEST_RNG_SEED=$$seed"
 
 # Both codes on one packing, then the agreement report (exit 1 if a gated tolerance fails).
 match: build deps-yade

@@ -13,6 +13,9 @@
 // The oracles index cells the way Yade's loops do, on purpose.
 #![allow(clippy::needless_range_loop)]
 
+#[path = "common/proptest_seed.rs"]
+mod proptest_seed;
+
 use proptest::prelude::*;
 use std::cmp::Ordering;
 use twophase::drainage::*;
@@ -677,7 +680,7 @@ const YADE_NONSTRICT: Rules = Rules {
 };
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(600))]
+    #![proptest_config(proptest_seed::fixed_seed(600))]
 
     /// The fast stepped profile is Yade's per-step algorithm.
     #[test]

@@ -9,6 +9,9 @@
 //!   no facet has Yade's overlap term S0 (a cell's unit vectors then sum to zero), for every
 //!   drainage state in the `exact` profile (the contact lines hold each interface's jump).
 
+#[path = "common/proptest_seed.rs"]
+mod proptest_seed;
+
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use std::path::Path;
@@ -111,7 +114,7 @@ fn two_phase_state(net: &PoreNetwork, shift: f64) -> PhaseState {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(proptest_seed::fixed_seed(12))]
 
     #[test]
     fn uniform_pressure_gauge_shift_and_balance_on_loose_packings(seed in 0u64..1_000_000, n in 20usize..70) {

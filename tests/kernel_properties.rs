@@ -2,6 +2,9 @@
 //! equal the plain algorithms, vertex permutations change only the last digits, and scaling all
 //! lengths by s scales radii by s and volumes by s³.
 
+#[path = "common/proptest_seed.rs"]
+mod proptest_seed;
+
 use proptest::prelude::*;
 use twophase::geometry::body_radius::{body_radius_yade, body_radius_yade_full_scan};
 use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
@@ -70,7 +73,7 @@ fn msp(p: &[Vec3; 3], r: &[f64; 3]) -> Msp {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(proptest_seed::fixed_seed(2000))]
 
     #[test]
     fn msp_replay_equals_plain_bisection((p, r) in throat()) {

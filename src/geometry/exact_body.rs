@@ -530,7 +530,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(400))]
+        #![proptest_config(crate::geometry::proptest_seed::fixed_seed(400))]
         #[test]
         fn never_nan_never_negative(
             c in proptest::collection::vec(-2.0f64..2.0, 12),

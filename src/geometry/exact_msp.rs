@@ -715,7 +715,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        #![proptest_config(crate::geometry::proptest_seed::fixed_seed(500))]
         #[test]
         fn never_nan(
             c in proptest::collection::vec(-2.0f64..2.0, 9),

@@ -17,6 +17,9 @@ pub mod exact_wall_msp;
 pub mod inscribed_circle;
 pub mod linalg;
 pub mod msp;
+#[cfg(test)]
+#[path = "../../tests/common/proptest_seed.rs"]
+pub(crate) mod proptest_seed;
 pub mod solid_angle;
 #[cfg(test)]
 pub(crate) mod test_support;
