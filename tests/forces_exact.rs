@@ -1,7 +1,8 @@
 //! The exact profile's interfacial term against the `yade` profile's pressure-only forces, on
-//! the n1000 reference case along Yade's drainage schedule. Run with `--nocapture` for the
-//! table (max and median of |F_exact − F_yade| per sphere, relative to the largest sphere force
-//! of the step, for the three contact-line variants).
+//! the n1000 reference case along Yade's drainage schedule: for the three contact-line variants,
+//! how far the exact forces are from Yade's (largest and median |F_exact − F_yade| per sphere,
+//! relative to the largest sphere force of the step or to the sphere's own force), asserted
+//! within bounds around what it measured ([`BOUNDS`]). Run with `--nocapture` for the table.
 
 use std::path::Path;
 use twophase::drainage::{drain_stepped, Normalisation, Rules, Schedule};
@@ -11,6 +12,36 @@ use twophase::network::build_network;
 use twophase::packing::read_packing;
 use twophase::pipeline::drainage_input;
 use twophase::profile::{NetworkOptions, Profile};
+
+/// Bounds on what the test measures, per contact-line variant: the largest sphere difference
+/// relative to the step's largest sphere force (max ΔF/max F), and the median over the spheres
+/// of the difference relative to the sphere's own force (median ΔF/‖F‖, spheres with
+/// ‖F‖ > 1e-3 max F). The computation is deterministic; at steps 10, 40, 50, 60 and 149 it
+/// measures
+///
+/// | variant | max ΔF/max F | median ΔF/‖F‖ |
+/// |---|---|---|
+/// | SolidLines | 8.5e-7 – 1.01e-3 | 2.0e-16 – 1.25e-15 |
+/// | MspNormalOnly | 1.93e-2 – 6.60e-2 | 1.39e-2 – 2.62e-2 |
+/// | Msp | 6.60e-2 – 0.198 | 0.118 – 0.284 |
+///
+/// and the bounds leave a factor of 2 to 3 on either side (for SolidLines, whose difference
+/// is only the exact wall angles and segments, the upper bounds are the earlier 5e-3 and the
+/// rounding level 1e-14). The lower bounds fail if the interfacial term vanishes, the upper
+/// ones if it grows beyond what the model gave. The six wall forces differ by at most 1.72e-8
+/// of the largest force in every variant (the interfacial term acts on spheres): bound
+/// [`WALL_BOUND`].
+const BOUNDS: [(ContactLines, [f64; 2], [f64; 2]); 3] = [
+    (ContactLines::SolidLines, [0.0, 5e-3], [0.0, 1e-14]),
+    (ContactLines::MspNormalOnly, [1e-2, 0.15], [5e-3, 0.06]),
+    (ContactLines::Msp, [3e-2, 0.4], [0.05, 0.6]),
+];
+
+/// Largest wall-force difference relative to the largest force of the step (measured ≤ 1.72e-8).
+const WALL_BOUND: f64 = 1e-7;
+
+/// Share of the interfaces laid on the MS-P loop in the MS-P variants (measured 0.81 – 0.95).
+const MSP_SHARE_MIN: f64 = 0.7;
 
 fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
@@ -94,7 +125,7 @@ fn interfacial_term_against_pressure_only_on_n1000() {
                 s.max_cos_beta,
                 dmax / scale,
                 median(d.clone()) / scale,
-                median(rel_own),
+                median(rel_own.clone()),
                 dw / wall_scale
             );
             if variant == ContactLines::Msp && step == 50 {
@@ -131,13 +162,35 @@ fn interfacial_term_against_pressure_only_on_n1000() {
                 "{variant:?} step {step}: {total:e}"
             );
             assert_eq!(s.interfaces, s.msp + s.solid_line_fallback);
+            // SolidLines: only the exact wall angles and the segments (all three vertices,
+            // taken off the grain sections; Yade adds its first S0 to the fluid area only)
+            // differ from Yade. The MS-P variants add the contact-line force.
+            let (_, max_bound, median_bound) = BOUNDS
+                .iter()
+                .find(|b| b.0 == variant)
+                .expect("every variant has bounds");
+            let (max_rel, median_rel) = (dmax / scale, median(rel_own));
+            assert!(
+                (max_bound[0]..=max_bound[1]).contains(&max_rel),
+                "{variant:?} vs yade at step {step}: max ΔF/max F = {max_rel:e} outside {max_bound:?}"
+            );
+            assert!(
+                (median_bound[0]..=median_bound[1]).contains(&median_rel),
+                "{variant:?} vs yade at step {step}: median ΔF/|F| = {median_rel:e} outside {median_bound:?}"
+            );
+            assert!(
+                dw <= WALL_BOUND * wall_scale,
+                "{variant:?} at step {step}: wall ΔF = {:e} of the largest force",
+                dw / wall_scale
+            );
             if variant == ContactLines::SolidLines {
-                // Only the exact wall angles and the segments (all three vertices, taken off the
-                // grain sections; Yade adds its first S0 to the fluid area only) differ from
-                // Yade: measured ≤ 1.01e-3 of the largest sphere force.
+                assert_eq!(s.msp, 0, "step {step}");
+            } else {
                 assert!(
-                    dmax <= 5e-3 * scale,
-                    "SolidLines vs yade at step {step}: {dmax:e}"
+                    s.msp as f64 >= MSP_SHARE_MIN * s.interfaces as f64,
+                    "{variant:?} step {step}: {} of {} interfaces on the MS-P loop",
+                    s.msp,
+                    s.interfaces
                 );
             }
         }
