@@ -2,8 +2,8 @@
 //! yade kernels on the same vertices (which reproduce Yade 2023.02a to the bit).
 //!
 //! * Body radius: where a positive tangent root exists and Yade's scan stopped at a sign
-//!   change, Yade is below the smallest root by 0..1 grid step δ = min r/50 (spec §3), walls as
-//!   planes or as Yade's huge spheres alike (they differ by ~1e-5 relative).
+//!   change, Yade is below the smallest root by 0..1 grid step δ = min r/50 (docs/yade-2pfv.md §3),
+//!   walls as planes or as Yade's huge spheres alike (they differ by ~1e-5 relative).
 //! * Three-sphere throats: Yade's branch of the decision tree is kept; on the Bisect branch
 //!   Yade's bisection is within its tolerance 1e-6·r_max of the converged root.
 //! * Wall throats: MS-P with the walls as planes is positive, finite and never above Yade's

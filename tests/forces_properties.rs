@@ -1,5 +1,5 @@
-//! Properties of the fluid forces (spec §6), on random loose packings and the reference
-//! networks, in both profiles:
+//! Properties of the fluid forces (docs/yade-2pfv.md §6), on random loose packings and the
+//! reference networks, in both profiles:
 //!
 //! * a uniform pressure p gives zero force on every sphere, and −p·A_k·n_k on wall k (A_k the
 //!   area of its face, n_k its inward normal);

@@ -1,6 +1,6 @@
-# Yade's fluid forces on grains and walls (TwoPhaseFlowEngine.computeCapillaryForce(), spec §6)
-# at chosen steps of the quasi-static drainage of drainage.py (rigid skeleton), written as a
-# twophase results directory: forces.csv, run.json.
+# Yade's fluid forces on grains and walls (TwoPhaseFlowEngine.computeCapillaryForce(),
+# docs/yade-2pfv.md §6) at chosen steps of the quasi-static drainage of drainage.py (rigid
+# skeleton), written as a twophase results directory: forces.csv, run.json.
 #
 #   PACKING=packing.txt OUT=yade-forces FORCE_STEPS=0,40,50,60,149 yade -x -n yade-scripts/forces.py
 #

@@ -88,7 +88,7 @@ try:
         r1, r2 = radius_lists[c1][j1], radius_lists[c2][j2]
         if r1 != r2:
             asymmetric += 1
-        # Yade stores the value computed from the larger cell id (spec §4.3)
+        # Yade stores the value computed from the larger cell id (docs/yade-2pfv.md §4.3)
         from_cell, j = (c1, j1) if c1 > c2 else (c2, j2)
         r = radius_lists[from_cell][j]
         method = "inscribed" if key[2] >= n else "msp"

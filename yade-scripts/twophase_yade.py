@@ -28,7 +28,8 @@ O = Omega()
 WALL_NAMES = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"]
 BND_COND_IS_PRESSURE = [0, 0, 1, 1, 0, 0]
 
-# Facet j of a cell is the triangle opposite vertex j, its vertices in this order (spec §0).
+# Facet j of a cell is the triangle opposite vertex j, its vertices in this order
+# (docs/yade-2pfv.md §0).
 FACET_VERTICES = [(1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2)]
 
 

@@ -2,8 +2,8 @@
 //! throats by sorted vertex ids, WRC rows by step, forces by (step, body); summarise the
 //! differences per quantity; gate them on a tolerances file; render an agreement report.
 //!
-//! It owns reading the results-directory contract (see `ARCHITECTURE.md`) for comparison only; it
-//! computes no physics and never writes into a results directory.
+//! It owns reading the results-directory contract (`docs/results-contract.md`) for comparison only;
+//! it computes no physics and never writes into a results directory.
 //!
 //! ```no_run
 //! use std::path::Path;

@@ -1,4 +1,4 @@
-//! Pore-body (inscribed sphere) radius: Yade's Cayley–Menger grid scan (spec §3).
+//! Pore-body (inscribed sphere) radius: Yade's Cayley–Menger grid scan (docs/yade-2pfv.md §3).
 //!
 //! The exact tangent sphere lives in `body_radius_exact` (a separate kernel).
 

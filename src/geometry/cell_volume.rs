@@ -1,5 +1,5 @@
 //! Cell (tetrahedron or wall prism) volumes and the solid volume of the spheres inside a cell
-//! (spec §2).
+//! (docs/yade-2pfv.md §2).
 
 use super::solid_angle::{solid_angle, solid_angle_yade};
 use super::vec3::{cross, dot_eigen, sub, Vec3};
@@ -10,7 +10,7 @@ use crate::walls::Wall;
 /// Yade's `Network::ONE_THIRD`.
 const ONE_THIRD: f64 = 1.0 / 3.0;
 
-/// Volume of a cell, by number of wall vertices (spec §2.1).
+/// Volume of a cell, by number of wall vertices (docs/yade-2pfv.md §2.1).
 ///
 /// * 0 walls: the signed tetrahedron volume `−(1/6)·[(p0−p1)×(p0−p2)]·(p0−p3)` (positive for
 ///   CGAL's positively oriented cells).
@@ -80,7 +80,7 @@ pub fn cell_volume(v: &[CellVertex; 4], constants: WallVolumeConstants) -> f64 {
 /// Solid volume of the spheres inside a cell as Yade's `Network::volumeSolidPore`:
 /// `Σ_real (r/3)·r²·Ω_i`, Ω_i the solid angle at sphere i towards the other three vertex
 /// points `(i+1, i+2, i+3) mod 4`, with the far wall centres standing for walls and plain
-/// `atan` (spec §2.2).
+/// `atan` (docs/yade-2pfv.md §2.2).
 pub fn solid_volume_yade(v: &[CellVertex; 4]) -> f64 {
     let mut total = 0.0;
     for i in 0..4 {

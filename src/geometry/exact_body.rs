@@ -54,12 +54,12 @@ pub struct ExactBody {
 /// root: strongly overlapping spheres; a flat cell whose tangent spheres lie on either side of
 /// it; and, above all, the many cells whose tangent centre lies outside the tetrahedron, as
 /// circumcentres do in a Delaunay triangulation: 1798 of the 5600 cells of the n1000
-/// reference packing), the radius is the **largest sphere centred in the cell that overlaps none of the four
-/// solids**, max over P ∈ K of min clearance(P), or 0 if the solids cover the cell. It is
+/// reference packing), the radius is the **largest sphere centred in the cell that overlaps none of
+/// the four solids**, max over P ∈ K of min clearance(P), or 0 if the solids cover the cell. It is
 /// computed exactly by enumerating the points where k + 1 clearances are equal on each k-face
-/// of K (`exact_clearance::max_clearance`), and it equals the tangent radius when the tangent centre reaches
-/// the boundary of the cell, so the body radius is continuous there. A cell without a sphere
-/// (4 wall vertices, never seen) gives 0.
+/// of K (`exact_clearance::max_clearance`), and it equals the tangent radius when the tangent
+/// centre reaches the boundary of the cell, so the body radius is continuous there. A cell without
+/// a sphere (4 wall vertices, never seen) gives 0.
 ///
 /// On those cells the fallback is smaller than Yade's radius (by 16 % in the median on n1000);
 /// [`ExactBody::radius_any_centre`] keeps the unrestricted smallest root for a profile that
@@ -67,7 +67,8 @@ pub struct ExactBody {
 ///
 /// Accuracy: ~1e-16 relative on ordinary cells (2e-15 is asserted against 40-digit arithmetic
 /// in the tests). Yade's scan is below `radius_any_centre` by 0..1 grid step δ = min r/50
-/// (spec §3): on n1000 the median is 0.50 δ, the maximum 0.9998 δ, for 0, 1, 2 and 3 walls.
+/// (docs/yade-2pfv.md §3): on n1000 the median is 0.50 δ, the maximum 0.9998 δ, for 0, 1, 2 and 3
+/// walls.
 pub fn body_radius_exact(v: &[CellVertex; 4]) -> ExactBody {
     let raw: Vec<Solid> = v.iter().map(solid_of).collect();
     let coords = LocalCoordinates::of(&raw);
@@ -312,8 +313,8 @@ mod tests {
 
     #[test]
     fn yade_scan_is_below_by_at_most_one_grid_step() {
-        // Spec §3: where a positive root exists, Yade returns the last grid point k·δ below the
-        // smallest one: 0 ≤ exact − yade < δ = min r/50.
+        // docs/yade-2pfv.md §3: where a positive root exists, Yade returns the last grid point k·δ
+        // below the smallest one: 0 ≤ exact − yade < δ = min r/50.
         let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
         let (mut fallback, mut no_root, mut no_change) = (0, 0, 0);
         let mut steps = Vec::new();
@@ -356,8 +357,8 @@ mod tests {
 
     #[test]
     fn walls_as_planes_agree_with_yades_huge_spheres() {
-        // Spec §3: replacing the huge spheres by planes changes the root by ~1e-5 relative,
-        // so Yade's scan is still within [0, δ) below, up to that.
+        // docs/yade-2pfv.md §3: replacing the huge spheres by planes changes the root by ~1e-5
+        // relative, so Yade's scan is still within [0, δ) below, up to that.
         let far = 50000.0 * 2.0;
         let mid = [1.0, 1.0, 1.0];
         let cells = [

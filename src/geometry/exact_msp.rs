@@ -2,7 +2,7 @@
 //! ([`super::exact_wall_msp`]) share with it: the result type [`ExactMsp`], the facet's
 //! inscribed circle (the top of the bracket), the decision tree and the bracketed root solver.
 //!
-//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (spec §4.2): the same terms as
+//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (docs/yade-2pfv.md §4.2): the same terms as
 //! [`MspTriangle::delta_force`], on the same [`MspTriangle`] geometry. What changes is how it is
 //! evaluated (triangle angles by atan2, meniscus angles by Kahan's formula instead of acos of
 //! the law of cosines: no NaN for flat triangles, full accuracy for needle-like ones; the two
@@ -115,8 +115,8 @@ pub(crate) fn stable_angle(s: f64, u: f64, w: f64) -> f64 {
     2.0 * (num / den).max(0.0).sqrt().atan()
 }
 
-/// (L, S_NW) of Yade's three-sphere force balance at meniscus radius r (spec §4.2), the same
-/// terms as [`MspTriangle::delta_force`] with the angles by [`stable_angle`].
+/// (L, S_NW) of Yade's three-sphere force balance at meniscus radius r (docs/yade-2pfv.md §4.2),
+/// the same terms as [`MspTriangle::delta_force`] with the angles by [`stable_angle`].
 pub(crate) fn triangle_perimeter_and_area(t: &MspTriangle, r: f64) -> (f64, f64) {
     let [ra, rb, rc] = t.r;
     let [e0, e1, e2] = t.e;
@@ -170,7 +170,8 @@ pub(crate) fn half_gap(e: f64, r1: f64, r2: f64) -> f64 {
     }
 }
 
-/// Yade's decision tree on the bracket [r_min, r_max] (spec §4.2), with the root converged:
+/// Yade's decision tree on the bracket [r_min, r_max] (docs/yade-2pfv.md §4.2), with the root
+/// converged:
 ///
 /// 1. ΔF(r_min) > ΔF(r_max) → r_max (`Rmax`);
 /// 2. ΔF(r_max) < 0 → r_max (`Rmax`);
@@ -301,8 +302,8 @@ pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> 
 
 /// MS-P between three spheres, converged (the exact profile's `msp_exact`).
 ///
-/// **Force balance** (Yade's, spec §4.2; seed paper §2.2.2 and Fig. 3): in the plane of the
-/// centres, with pendular menisci of radius r between each pair, ΔF(r) = L − S_NW/r where
+/// **Force balance** (Yade's, docs/yade-2pfv.md §4.2; seed paper §2.2.2 and Fig. 3): in the plane
+/// of the centres, with pendular menisci of radius r between each pair, ΔF(r) = L − S_NW/r where
 /// L = r(φ_a + φ_b + φ_c) + Σ r_X(θ_X − angles of the two menisci at X) is the NW perimeter and
 /// S_NW = S_void − S_W the NW area; the entry radius solves ΔF = 0.
 ///
@@ -318,9 +319,9 @@ pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> 
 /// **Decision tree** as Yade's ([`decide`]); the `Bisect` root is converged by Brent's method to
 /// a bracket of 4ε·r. ΔF is Yade's force balance evaluated with Kahan's angle formula instead
 /// of acos of the law of cosines (which limits Yade's own ΔF to ~2e-11 at a radius ratio of
-/// 1:50): against 40-digit arithmetic the root is within 3e-15 relative on the spec table and
-/// ordinary throats, 4e-14 at 1:50 (cancellation between the big grain's r² sectors and the
-/// triangle areas), and |ΔF|/L ≤ 3e-15 on the n1000 throats.
+/// 1:50): against 40-digit arithmetic the root is within 3e-15 relative on the table of
+/// docs/yade-2pfv.md §4.2 and ordinary throats, 4e-14 at 1:50 (cancellation between the big grain's
+/// r² sectors and the triangle areas), and |ΔF|/L ≤ 3e-15 on the n1000 throats.
 ///
 /// **Differences from Yade**, besides the converged root: where Yade has no positive inscribed
 /// circle (r_max = 1e-10 or NaN from a negative discriminant) the trees can differ; where the
@@ -447,9 +448,10 @@ mod tests {
 
     #[test]
     fn agrees_with_yade_bisection_on_the_spec_table() {
-        // Spec §4.2 table (Yade 2023.02a getMSPRcByPosRadius), and the converged roots of the
-        // same force balance to 20 digits (tests/data/exact_kernels_reference.py, 40-digit
-        // arithmetic). Yade's bisection stops at 1e-6·r_max: 8e-7 relative away.
+        // The table of docs/yade-2pfv.md §4.2 (Yade 2023.02a getMSPRcByPosRadius), and the
+        // converged roots of the same force balance to 20 digits
+        // (tests/data/exact_kernels_reference.py, 40-digit arithmetic). Yade's bisection stops at
+        // 1e-6·r_max: 8e-7 relative away.
         for (s, yade, converged) in [
             (2.0, 0.0883407355561944, 0.088340807343996238475),
             (2.1, 0.12200997245362, 0.12200992647087083507),
@@ -581,7 +583,7 @@ mod tests {
 
     #[test]
     fn extremes_are_finite_and_documented() {
-        // A pair with a wide gap: Yade's Gap branch, the half-gap (spec §4.2: 0.15).
+        // A pair with a wide gap: Yade's Gap branch, the half-gap (docs/yade-2pfv.md §4.2: 0.15).
         let [a, _, c] = equilateral(2.0);
         let m = msp_three_spheres(&a, 1.0, &[2.3, 0.0, 0.0], 1.0, &c, 1.0);
         assert_eq!(m.branch, MspBranch::Gap);

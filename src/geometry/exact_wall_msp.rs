@@ -1,19 +1,20 @@
 //! MS-P of throats with one or two wall vertices, the walls as planes (exact profile).
 //!
 //! Yade gives these throats the inscribed circle computed with the walls' huge spheres
-//! (spec §4.3). Here the wall is a plane and the throat gets the same Mayer–Stowe–Princen force
-//! balance as a three-sphere throat, on its own cross-section.
+//! (docs/yade-2pfv.md §4.3). Here the wall is a plane and the throat gets the same
+//! Mayer–Stowe–Princen force balance as a three-sphere throat, on its own cross-section.
 //!
 //! **Cross-sections.** The facet plane of a throat with a wall contains the wall normal n (the
 //! far wall centre lies along −n). Sphere centres lie in it, so the spheres are discs of their
 //! own radius there, and a wall is the line where its plane cuts the facet plane.
 //! * One wall, spheres A, B: coordinates x along the wall, y = height above it. A = (0, h_A),
 //!   B = (d, h_B), d = |(B − A) − ((B − A)·n) n|. The void region is the quadrilateral
-//!   A, B, B′, A′ (A′, B′ the projections on the wall; Yade's facet polygon, spec §6.1): two
-//!   right angles at A′ and B′, angles θ_A = atan2(d, h_A − h_B) and θ_B = π − θ_A at the
-//!   centres.
+//!   A, B, B′, A′ (A′, B′ the projections on the wall; Yade's facet polygon,
+//!   docs/yade-2pfv.md §6.1): two right angles at A′ and B′, angles θ_A = atan2(d, h_A − h_B)
+//!   and θ_B = π − θ_A at the centres.
 //! * Two walls P, Q (perpendicular), sphere A at distances a from P and b from Q: the rectangle
-//!   A, A_P, O, A_Q between the centre and the corner O (spec §6.1), with a right angle at A.
+//!   A, A_P, O, A_Q between the centre and the corner O (docs/yade-2pfv.md §6.1), with a right
+//!   angle at A.
 //!
 //! **Menisci** (radius r, the W phase in the corners of the section, the NW in the middle):
 //! * sphere–sphere, exactly Yade's: the circle at distances ρ_A = r_A + r, ρ_B = r_B + r from

@@ -1,5 +1,5 @@
 //! Radius of the circle, in the plane of three sphere centres, externally tangent to the three
-//! great circles (spec §4.1).
+//! great circles (docs/yade-2pfv.md §4.1).
 
 use super::vec3::{cross, div, dot, norm2, sub, Vec3};
 
@@ -62,8 +62,9 @@ mod tests {
     }
 
     #[test]
-    fn reference_values_of_the_spec() {
-        // spec §4.2 table, inscribed column (Yade 2023.02a getEffRcByPosRadius).
+    fn reference_values_of_yade() {
+        // The table of docs/yade-2pfv.md §4.2, inscribed column (Yade 2023.02a
+        // getEffRcByPosRadius).
         let cases = [
             (2.0, 0.154700538379251),
             (2.1, 0.212435565298214),

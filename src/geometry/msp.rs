@@ -1,4 +1,5 @@
-//! Mayer–Stowe–Princen (MS-P) entry radius of a throat between three spheres (spec §4.2).
+//! Mayer–Stowe–Princen (MS-P) entry radius of a throat between three spheres
+//! (docs/yade-2pfv.md §4.2).
 //!
 //! The force balance on the NW–W interface in the plane of the three centres: the entry
 //! radius r solves ΔF(r) = L(r) − S_NW(r)/r = 0, with L the NW perimeter (fluid–fluid arcs plus
@@ -144,7 +145,8 @@ impl MspTriangle {
 }
 
 /// Yade 2023.02a's `computeMSPRcByPosRadius`: the bracket [r_min, r_max] (largest half-gap,
-/// inscribed radius), the decision tree of spec §4.2 and bisection to |b − a| ≤ 1e-6·r_max.
+/// inscribed radius), the decision tree of docs/yade-2pfv.md §4.2 and bisection to
+/// |b − a| ≤ 1e-6·r_max.
 ///
 /// The bisection is replayed, not run: the root ρ of ΔF is found first with a few Brent
 /// steps, and Yade's bisection decisions are then taken from the side of ρ each midpoint lies
@@ -328,8 +330,9 @@ mod tests {
     }
 
     #[test]
-    fn reference_values_of_the_spec() {
-        // spec §4.2 (Yade 2023.02a getMSPRcByPosRadius); permutations change the last digit.
+    fn reference_values_of_yade() {
+        // docs/yade-2pfv.md §4.2 (Yade 2023.02a getMSPRcByPosRadius); permutations change the last
+        // digit.
         for (s, expected, branch) in [
             (2.0, 0.0883407355561944, MspBranch::Bisect),
             (2.1, 0.12200997245362, MspBranch::Bisect),
@@ -344,7 +347,7 @@ mod tests {
 
     #[test]
     fn one_pair_with_a_gap_takes_the_gap_branch() {
-        // spec §4.2: "one pair with gap 0.3" → 0.15, the half-gap.
+        // docs/yade-2pfv.md §4.2: "one pair with gap 0.3" → 0.15, the half-gap.
         let [a, _, c] = equilateral(2.0);
         let b = [2.3, 0.0, 0.0];
         let m = msp_yade(&a, 1.0, &b, 1.0, &c, 1.0);

@@ -4,7 +4,8 @@ use super::vec3::{sub, Vec3};
 
 /// Solid angle at `apex` of the trihedron towards `p1, p2, p3`, as Yade's
 /// `Network::fastSolidAngle`: `|2·atan(det / (|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|))|`
-/// with plain `atan`, so a trihedron wider than a hemisphere comes back as 2π − Ω (spec §2.2).
+/// with plain `atan`, so a trihedron wider than a hemisphere comes back as 2π − Ω
+/// (docs/yade-2pfv.md §2.2).
 pub fn solid_angle_yade(apex: &Vec3, p1: &Vec3, p2: &Vec3, p3: &Vec3) -> f64 {
     let (num, den) = terms(&sub(p1, apex), &sub(p2, apex), &sub(p3, apex));
     (2.0 * (num / den).atan()).abs()

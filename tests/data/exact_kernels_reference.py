@@ -2,14 +2,15 @@
 """Independent 40-digit evaluation of the exact-profile geometry kernels' reference values.
 
 Run once (python3 tests/data/exact_kernels_reference.py, needs `pip install mpmath`); its
-output is pasted into the tests of src/geometry/exact*.rs (B*: body spheres in exact.rs,
+output is pasted into the tests of src/geometry/exact*.rs (B*: body spheres in exact_body.rs,
 M*/I*: three-sphere MS-P roots and inscribed circles in exact_msp.rs, W*: wall facets in
 exact_wall_msp.rs). The roots are bracketed within 1e-9 of the binary64 result, so a wrong
 formula on either side shows up as a failure to converge or a mismatch. It re-implements, from the formulas
 in the doc comments (not from the Rust code): the tangent pore-body sphere (walls as planes),
-the inscribed circle of a facet, Yade's MS-P force balance ΔF(r) for three spheres (spec §4.2)
-and the MS-P force balance of the wall cross-sections (src/geometry/exact_wall_msp.rs), and
-solves each to 40 digits. Inputs are the exact binary64 values the Rust tests use.
+the inscribed circle of a facet, Yade's MS-P force balance ΔF(r) for three spheres
+(docs/yade-2pfv.md §4.2) and the MS-P force balance of the wall cross-sections
+(src/geometry/exact_wall_msp.rs), and solves each to 40 digits. Inputs are the exact binary64
+values the Rust tests use.
 """
 from mpmath import mp, mpf, sqrt, acos, atan2, sin, pi, findroot, matrix
 
@@ -70,7 +71,7 @@ def angle(u, w):
     return atan2(nrm(cross(u, w)), dot(u, w))
 
 
-# ---- Yade's three-sphere ΔF (spec §4.2) ----------------------------------------------------
+# ---- Yade's three-sphere ΔF (docs/yade-2pfv.md §4.2) ---------------------------------------
 def msp3(p, r, guess):
     A, B, C = [v(x) for x in p]
     ra, rb, rc = [mpf(x) for x in r]
