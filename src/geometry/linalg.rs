@@ -34,14 +34,19 @@ pub(crate) fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
     [finite(q / a), finite(c / q)]
 }
 
+/// The largest |entry| of a few rows (0 for none; NaN entries are skipped, as `f64::max` does):
+/// the scale the solvers' singularity threshold is relative to.
+fn largest_entry(rows: &[[f64; 4]]) -> f64 {
+    rows.iter()
+        .flat_map(|r| r.iter())
+        .fold(0.0f64, |s, x| s.max(x.abs()))
+}
+
 /// Solves three rows in four unknowns by Gaussian elimination with complete pivoting:
 /// every solution is z₀ + t z₁ (z₁ has a 1 in the free column). `None` if the rank is below 3
 /// (a pivot below 1e-13 of the largest entry).
 pub(crate) fn solve3x4(mut a: [[f64; 4]; 3], mut b: [f64; 3]) -> Option<([f64; 4], [f64; 4])> {
-    let scale_ = a
-        .iter()
-        .flat_map(|r| r.iter())
-        .fold(0.0f64, |s, x| s.max(x.abs()));
+    let scale_ = largest_entry(&a);
     if !(scale_ > 0.0) {
         return None;
     }
@@ -96,10 +101,7 @@ pub(crate) fn solve3x4(mut a: [[f64; 4]; 3], mut b: [f64; 3]) -> Option<([f64; 4
 /// Solves a 4 × 4 system by Gaussian elimination with partial pivoting; `None` if singular
 /// (a pivot below 1e-13 of the largest entry) or if the solution is not finite.
 pub(crate) fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
-    let scale_ = a
-        .iter()
-        .flat_map(|r| r.iter())
-        .fold(0.0f64, |s, x| s.max(x.abs()));
+    let scale_ = largest_entry(&a);
     if !(scale_ > 0.0) {
         return None;
     }
