@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use twophase::geometry::body_radius::{body_radius_yade, ScanEnd};
+use twophase::geometry::body_radius::{body_radius_yade, grid_step, ScanEnd};
 use twophase::geometry::exact::{body_radius_exact, msp_exact, msp_wall_facet, tangent_balls_of};
 use twophase::geometry::inscribed_circle::{inscribed_radius_for_msp, inscribed_radius_yade};
 use twophase::geometry::msp::{msp_yade, MspBranch};
@@ -66,11 +66,7 @@ fn body_radii_of_the_reference_packings() {
                 runaway += 1;
                 continue;
             }
-            let delta = cell
-                .iter()
-                .map(|v| v.radius())
-                .fold(f64::INFINITY, f64::min)
-                / 50.0;
+            let delta = grid_step(cell);
             let k = (exact.radius_any_centre - yade.radius) / delta;
             let slack = if cell.iter().any(|v| v.is_wall()) {
                 2e-3

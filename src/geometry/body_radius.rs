@@ -61,6 +61,13 @@ pub fn body_radius_yade_full_scan(v: &[CellVertex; 4], inherited_sign: bool) -> 
 /// determinant is always evaluated.
 const WINDOW_STEPS: f64 = 3.0;
 
+/// Yade's grid step δ = min(r₀, …, r₃)/50 (docs/yade-2pfv.md §3): the smallest real sphere
+/// sets it (wall radii are huge).
+pub fn grid_step(v: &[CellVertex; 4]) -> f64 {
+    let r: [f64; 4] = std::array::from_fn(|i| v[i].radius());
+    r[0].min(r[1].min(r[2].min(r[3]))) / 50.0
+}
+
 /// Yade's loop. With `roots` (the real radii where det M(R) vanishes, from [`tangent_radii`]),
 /// grid points farther than [`WINDOW_STEPS`] grid steps from every root skip the LU: there
 /// the determinant is far from zero relative to its rounding error, so its computed sign is
@@ -89,7 +96,7 @@ fn scan(v: &[CellVertex; 4], inherited_sign: bool, roots: Option<TangentRadii>) 
         }
         eigen_partial_piv_det6(m)
     };
-    let dr = r[0].min(r[1].min(r[2].min(r[3]))) / 50.0;
+    let dr = grid_step(v);
     let mut rin = dr;
     // First grid value at which the LU must run again after the first evaluation.
     let mut evaluate_from = f64::INFINITY;

@@ -145,7 +145,7 @@ mod tests {
     #![allow(clippy::excessive_precision)]
     use super::super::test_support::{median_max, scaled, sphere, wall, wall_far, Rng};
     use super::*;
-    use crate::geometry::body_radius::{body_radius_yade, ScanEnd};
+    use crate::geometry::body_radius::{body_radius_yade, grid_step, ScanEnd};
     use crate::geometry::exact_clearance::min_clearance;
     use crate::geometry::exact_solids::solid_of;
     use approx::assert_relative_eq;
@@ -333,11 +333,7 @@ mod tests {
                 no_change += 1;
                 continue;
             }
-            let delta = cell
-                .iter()
-                .map(|v| v.radius())
-                .fold(f64::INFINITY, f64::min)
-                / 50.0;
+            let delta = grid_step(&cell);
             let k = (exact.radius_any_centre - yade.radius) / delta;
             assert!(
                 (-1e-9..1.0 + 1e-9).contains(&k),
