@@ -1,6 +1,7 @@
 //! MS-P between three spheres, converged (exact profile), and what the wall cross-sections
-//! ([`super::exact_wall_msp`]) share with it: the result type [`ExactMsp`], the facet's
-//! inscribed circle (the top of the bracket), the decision tree and the bracketed root solver.
+//! (`exact_wall_msp`, which builds on this file) share with it: the result type [`ExactMsp`],
+//! the facet's inscribed circle (the top of the bracket), the decision tree and the bracketed
+//! root solver.
 //!
 //! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (docs/yade-2pfv.md §4.2): the same terms as
 //! [`MspTriangle::delta_force`], on the same [`MspTriangle`] geometry. What changes is how it is

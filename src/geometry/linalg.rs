@@ -1,9 +1,9 @@
 //! Small dense linear algebra for the exact kernels: a quadratic without cancellation and
 //! Gaussian elimination on 3 × 4 and 4 × 4 systems, on fixed-size arrays.
 //!
-//! Nothing here knows about solids, regions or cells; the callers (the clearance engine,
-//! [`super::exact_clearance`]) build the rows. Each solver rejects a (numerically) singular
-//! system instead of returning garbage: a pivot below 1e-13 of the largest entry.
+//! Nothing here knows about solids, regions or cells; the caller (the clearance engine,
+//! `exact_clearance`) builds the rows. Each solver rejects a (numerically) singular system
+//! instead of returning garbage: a pivot below 1e-13 of the largest entry.
 
 // `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -1,4 +1,5 @@
 //! Shared helpers of the exact-kernel tests: vertices and a small deterministic generator.
+
 use super::{CellVertex, Vec3};
 use crate::walls::Wall;
 
