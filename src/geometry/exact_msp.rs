@@ -296,7 +296,7 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
 
 /// MS-P between three spheres with the root converged to ≤ 1e-14 relative.
 ///
-/// See [`msp_three_spheres`] for the formulation, bracket and extremes.
+/// See `msp_three_spheres` (below, in this file) for the formulation, bracket and extremes.
 pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> ExactMsp {
     msp_three_spheres(pa, ra, pb, rb, pc, rc)
 }

@@ -50,7 +50,7 @@ fn tri_angle(a: f64, b: f64, c: f64) -> f64 {
 #[derive(Clone, Copy, Debug)]
 pub struct MspTriangle {
     pub r: [f64; 3],
-    /// e[0] = |B−C|, e[1] = |C−A|, e[2] = |A−B|.
+    /// `e[0]` = |B−C|, `e[1]` = |C−A|, `e[2]` = |A−B|.
     pub e: [f64; 3],
     /// Triangle angles at A, B, C (unclamped acos, as Yade).
     pub theta: [f64; 3],
