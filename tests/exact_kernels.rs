@@ -2,8 +2,8 @@
 //! yade kernels on the same vertices (which reproduce Yade 2023.02a to the bit).
 //!
 //! * Body radius: where a positive tangent root exists and Yade's scan stopped at a sign
-//!   change, Yade is below the smallest root by 0..1 grid step δ = min r/50 (spec §3), walls as
-//!   planes or as Yade's huge spheres alike (they differ by ~1e-5 relative).
+//!   change, Yade is below the smallest root by 0..1 grid step δ = min r/50 (docs/yade-2pfv.md §3),
+//!   walls as planes or as Yade's huge spheres alike (they differ by ~1e-5 relative).
 //! * Three-sphere throats: Yade's branch of the decision tree is kept; on the Bisect branch
 //!   Yade's bisection is within its tolerance 1e-6·r_max of the converged root.
 //! * Wall throats: MS-P with the walls as planes is positive, finite and never above Yade's
@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use twophase::geometry::body_radius::{body_radius_yade, ScanEnd};
+use twophase::geometry::body_radius::{body_radius_yade, grid_step, ScanEnd};
 use twophase::geometry::exact::{body_radius_exact, msp_exact, msp_wall_facet, tangent_balls_of};
 use twophase::geometry::inscribed_circle::{inscribed_radius_for_msp, inscribed_radius_yade};
 use twophase::geometry::msp::{msp_yade, MspBranch};
@@ -66,11 +66,7 @@ fn body_radii_of_the_reference_packings() {
                 runaway += 1;
                 continue;
             }
-            let delta = cell
-                .iter()
-                .map(|v| v.radius())
-                .fold(f64::INFINITY, f64::min)
-                / 50.0;
+            let delta = grid_step(cell);
             let k = (exact.radius_any_centre - yade.radius) / delta;
             let slack = if cell.iter().any(|v| v.is_wall()) {
                 2e-3

@@ -1,5 +1,5 @@
-//! Properties of the fluid forces (spec §6), on random loose packings and the reference
-//! networks, in both profiles:
+//! Properties of the fluid forces (docs/yade-2pfv.md §6), on random loose packings and the
+//! reference networks, in both profiles:
 //!
 //! * a uniform pressure p gives zero force on every sphere, and −p·A_k·n_k on wall k (A_k the
 //!   area of its face, n_k its inward normal);
@@ -8,6 +8,9 @@
 //! * the forces on all bodies sum to zero: for any pressure field in the `yade` profile when
 //!   no facet has Yade's overlap term S0 (a cell's unit vectors then sum to zero), for every
 //!   drainage state in the `exact` profile (the contact lines hold each interface's jump).
+
+#[path = "common/proptest_seed.rs"]
+mod proptest_seed;
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -110,7 +113,7 @@ fn two_phase_state(net: &PoreNetwork, shift: f64) -> PhaseState {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(proptest_seed::fixed_seed(12))]
 
     #[test]
     fn uniform_pressure_gauge_shift_and_balance_on_loose_packings(seed in 0u64..1_000_000, n in 20usize..70) {

@@ -1,7 +1,9 @@
-//! MS-P between three spheres, converged (exact profile), and the bracketed root solver that
-//! the wall cross-sections share.
+//! MS-P between three spheres, converged (exact profile), and what the wall cross-sections
+//! (`exact_wall_msp`, which builds on this file) share with it: the result type [`ExactMsp`],
+//! the facet's inscribed circle (the top of the bracket), the decision tree and the bracketed
+//! root solver.
 //!
-//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (spec §4.2): the same terms as
+//! The force balance ΔF(r) = L(r) − S_NW(r)/r is Yade's (docs/yade-2pfv.md §4.2): the same terms as
 //! [`MspTriangle::delta_force`], on the same [`MspTriangle`] geometry. What changes is how it is
 //! evaluated (triangle angles by atan2, meniscus angles by Kahan's formula instead of acos of
 //! the law of cosines: no NaN for flat triangles, full accuracy for needle-like ones; the two
@@ -12,12 +14,45 @@
 // `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::exact::{facet_inscribed_radius, ExactMsp};
 use std::f64::consts::PI;
 
+use super::exact_clearance::{max_clearance, tangent_balls, LocalCoordinates, Solid};
+use super::exact_solids::{region_of, solid_of};
 use super::msp::{MspBranch, MspTriangle};
 use super::vec3::{cross, dot, norm, sub, Vec3};
 use super::CellVertex;
+
+/// An exact MS-P result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactMsp {
+    pub radius: f64,
+    pub branch: MspBranch,
+    /// |ΔF(r)| / L(r) at the returned radius (∞ for a closed throat, radius 0).
+    pub residual: f64,
+}
+
+/// The inscribed circle of a facet for the top of the MS-P bracket: the smallest positive
+/// circle in the facet plane tangent to its solids (discs of the spheres, lines of the walls),
+/// wherever its centre lies (on real facets there is exactly one positive root, Yade's
+/// inscribed circle; its centre is outside the triangle on ~12 % of the facets of a dense
+/// packing). Without a positive root, the largest circle centred in the facet region that
+/// overlaps none of the solids; 0 when the solids cover the region.
+pub(crate) fn facet_inscribed_radius(vertices: &[CellVertex]) -> f64 {
+    let raw: Vec<Solid> = vertices.iter().map(solid_of).collect();
+    let coords = LocalCoordinates::of(&raw);
+    let solids: Vec<Solid> = raw.iter().map(|s| coords.solid(s)).collect();
+    let region = region_of(vertices, &coords);
+    let tangent = tangent_balls(&solids, &region)
+        .into_iter()
+        .flatten()
+        .map(|(b, _)| b.radius)
+        .find(|&r| r > 0.0);
+    let r = match tangent {
+        Some(r) => r,
+        None => max_clearance(&solids, &region).map_or(0.0, |b| b.radius.max(0.0)),
+    };
+    r * coords.scale
+}
 
 /// Bottom of the bracket, relative to its top, when no pair of solids has a gap.
 pub(crate) const NO_GAP_FLOOR: f64 = 1.0 / (1u64 << 40) as f64;
@@ -81,8 +116,8 @@ pub(crate) fn stable_angle(s: f64, u: f64, w: f64) -> f64 {
     2.0 * (num / den).max(0.0).sqrt().atan()
 }
 
-/// (L, S_NW) of Yade's three-sphere force balance at meniscus radius r (spec §4.2), the same
-/// terms as [`MspTriangle::delta_force`] with the angles by [`stable_angle`].
+/// (L, S_NW) of Yade's three-sphere force balance at meniscus radius r (docs/yade-2pfv.md §4.2),
+/// the same terms as [`MspTriangle::delta_force`] with the angles by [`stable_angle`].
 pub(crate) fn triangle_perimeter_and_area(t: &MspTriangle, r: f64) -> (f64, f64) {
     let [ra, rb, rc] = t.r;
     let [e0, e1, e2] = t.e;
@@ -136,7 +171,8 @@ pub(crate) fn half_gap(e: f64, r1: f64, r2: f64) -> f64 {
     }
 }
 
-/// Yade's decision tree on the bracket [r_min, r_max] (spec §4.2), with the root converged:
+/// Yade's decision tree on the bracket [r_min, r_max] (docs/yade-2pfv.md §4.2), with the root
+/// converged:
 ///
 /// 1. ΔF(r_min) > ΔF(r_max) → r_max (`Rmax`);
 /// 2. ΔF(r_max) < 0 → r_max (`Rmax`);
@@ -258,10 +294,17 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
     }
 }
 
+/// MS-P between three spheres with the root converged to ≤ 1e-14 relative.
+///
+/// See `msp_three_spheres` (below, in this file) for the formulation, bracket and extremes.
+pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> ExactMsp {
+    msp_three_spheres(pa, ra, pb, rb, pc, rc)
+}
+
 /// MS-P between three spheres, converged (the exact profile's `msp_exact`).
 ///
-/// **Force balance** (Yade's, spec §4.2; seed paper §2.2.2 and Fig. 3): in the plane of the
-/// centres, with pendular menisci of radius r between each pair, ΔF(r) = L − S_NW/r where
+/// **Force balance** (Yade's, docs/yade-2pfv.md §4.2; seed paper §2.2.2 and Fig. 3): in the plane
+/// of the centres, with pendular menisci of radius r between each pair, ΔF(r) = L − S_NW/r where
 /// L = r(φ_a + φ_b + φ_c) + Σ r_X(θ_X − angles of the two menisci at X) is the NW perimeter and
 /// S_NW = S_void − S_W the NW area; the entry radius solves ΔF = 0.
 ///
@@ -277,9 +320,9 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
 /// **Decision tree** as Yade's ([`decide`]); the `Bisect` root is converged by Brent's method to
 /// a bracket of 4ε·r. ΔF is Yade's force balance evaluated with Kahan's angle formula instead
 /// of acos of the law of cosines (which limits Yade's own ΔF to ~2e-11 at a radius ratio of
-/// 1:50): against 40-digit arithmetic the root is within 3e-15 relative on the spec table and
-/// ordinary throats, 4e-14 at 1:50 (cancellation between the big grain's r² sectors and the
-/// triangle areas), and |ΔF|/L ≤ 3e-15 on the n1000 throats.
+/// 1:50): against 40-digit arithmetic the root is within 3e-15 relative on the table of
+/// docs/yade-2pfv.md §4.2 and ordinary throats, 4e-14 at 1:50 (cancellation between the big grain's
+/// r² sectors and the triangle areas), and |ΔF|/L ≤ 3e-15 on the n1000 throats.
 ///
 /// **Differences from Yade**, besides the converged root: where Yade has no positive inscribed
 /// circle (r_max = 1e-10 or NaN from a negative discriminant) the trees can differ; where the
@@ -406,9 +449,10 @@ mod tests {
 
     #[test]
     fn agrees_with_yade_bisection_on_the_spec_table() {
-        // Spec §4.2 table (Yade 2023.02a getMSPRcByPosRadius), and the converged roots of the
-        // same force balance to 20 digits (tests/data/exact_kernels_reference.py, 40-digit
-        // arithmetic). Yade's bisection stops at 1e-6·r_max: 8e-7 relative away.
+        // The table of docs/yade-2pfv.md §4.2 (Yade 2023.02a getMSPRcByPosRadius), and the
+        // converged roots of the same force balance to 20 digits
+        // (tests/data/exact_kernels_reference.py, 40-digit arithmetic). Yade's bisection stops at
+        // 1e-6·r_max: 8e-7 relative away.
         for (s, yade, converged) in [
             (2.0, 0.0883407355561944, 0.088340807343996238475),
             (2.1, 0.12200997245362, 0.12200992647087083507),
@@ -540,7 +584,7 @@ mod tests {
 
     #[test]
     fn extremes_are_finite_and_documented() {
-        // A pair with a wide gap: Yade's Gap branch, the half-gap (spec §4.2: 0.15).
+        // A pair with a wide gap: Yade's Gap branch, the half-gap (docs/yade-2pfv.md §4.2: 0.15).
         let [a, _, c] = equilateral(2.0);
         let m = msp_three_spheres(&a, 1.0, &[2.3, 0.0, 0.0], 1.0, &c, 1.0);
         assert_eq!(m.branch, MspBranch::Gap);
@@ -614,7 +658,7 @@ mod tests {
     fn random_throats_against_yade() {
         // Yade's branch is kept; on the Bisect branch Yade is within its tolerance
         // 1e-6·r_max of the converged root; on the others both return the same radius.
-        let mut rng = crate::geometry::exact::test_support::Rng(3);
+        let mut rng = crate::geometry::test_support::Rng(3);
         let (mut rel, mut branches, mut closed, mut no_circle) = (Vec::new(), [0usize; 3], 0, 0);
         for _ in 0..3000 {
             // Three spheres at distances (rᵢ + rⱼ)(1 + u), u ∈ [−0.03, 0.3]: touching,
@@ -674,7 +718,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        #![proptest_config(crate::geometry::proptest_seed::fixed_seed(500))]
         #[test]
         fn never_nan(
             c in proptest::collection::vec(-2.0f64..2.0, 9),

@@ -1,19 +1,20 @@
 //! MS-P of throats with one or two wall vertices, the walls as planes (exact profile).
 //!
 //! Yade gives these throats the inscribed circle computed with the walls' huge spheres
-//! (spec §4.3). Here the wall is a plane and the throat gets the same Mayer–Stowe–Princen force
-//! balance as a three-sphere throat, on its own cross-section.
+//! (docs/yade-2pfv.md §4.3). Here the wall is a plane and the throat gets the same
+//! Mayer–Stowe–Princen force balance as a three-sphere throat, on its own cross-section.
 //!
 //! **Cross-sections.** The facet plane of a throat with a wall contains the wall normal n (the
 //! far wall centre lies along −n). Sphere centres lie in it, so the spheres are discs of their
 //! own radius there, and a wall is the line where its plane cuts the facet plane.
 //! * One wall, spheres A, B: coordinates x along the wall, y = height above it. A = (0, h_A),
 //!   B = (d, h_B), d = |(B − A) − ((B − A)·n) n|. The void region is the quadrilateral
-//!   A, B, B′, A′ (A′, B′ the projections on the wall; Yade's facet polygon, spec §6.1): two
-//!   right angles at A′ and B′, angles θ_A = atan2(d, h_A − h_B) and θ_B = π − θ_A at the
-//!   centres.
+//!   A, B, B′, A′ (A′, B′ the projections on the wall; Yade's facet polygon,
+//!   docs/yade-2pfv.md §6.1): two right angles at A′ and B′, angles θ_A = atan2(d, h_A − h_B)
+//!   and θ_B = π − θ_A at the centres.
 //! * Two walls P, Q (perpendicular), sphere A at distances a from P and b from Q: the rectangle
-//!   A, A_P, O, A_Q between the centre and the corner O (spec §6.1), with a right angle at A.
+//!   A, A_P, O, A_Q between the centre and the corner O (docs/yade-2pfv.md §6.1), with a right
+//!   angle at A.
 //!
 //! **Menisci** (radius r, the W phase in the corners of the section, the NW in the middle):
 //! * sphere–sphere, exactly Yade's: the circle at distances ρ_A = r_A + r, ρ_B = r_B + r from
@@ -40,7 +41,7 @@
 //!
 //! Each term is the three-sphere term with the third sphere's radius taken to ∞ (the arc of a
 //! huge circle becomes the wall segment, its sector minus the triangle the trapezoid), so a
-//! wall replaced by a sphere of radius R in [`super::exact::msp_exact`] converges to this
+//! wall replaced by a sphere of radius R in [`super::exact_msp::msp_exact`] converges to this
 //! result as 1/R (tested: the difference is 1.44e-3/R for the reference facet).
 //!
 //! A flaw shared with Yade's sphere-pair term, kept for consistency: just above a pair's
@@ -66,8 +67,10 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-use super::exact::{facet_inscribed_radius, ExactMsp};
-use super::exact_msp::{decide, half_gap, msp_three_spheres, residual, stable_angle, NO_GAP_FLOOR};
+use super::exact_msp::{
+    decide, facet_inscribed_radius, half_gap, msp_three_spheres, residual, stable_angle, ExactMsp,
+    NO_GAP_FLOOR,
+};
 use super::inscribed_circle::inscribed_radius_yade;
 use super::msp::MspBranch;
 use super::vec3::{dot, norm, scale, sub};
@@ -224,6 +227,16 @@ fn solve(
     }
 }
 
+/// MS-P of a throat with one or two wall vertices, the walls as planes.
+///
+/// See the module documentation for the cross-sections and their force balance. A facet
+/// without a wall is passed to [`super::exact_msp::msp_exact`]; a facet with three wall
+/// vertices (only ever towards an infinite cell, never a throat) gives radius 0 ("never
+/// invaded", as Yade's hull facets), branch `Rmax`, residual ∞.
+pub fn msp_wall_facet(v: &[CellVertex; 3]) -> ExactMsp {
+    msp_with_walls(v)
+}
+
 /// MS-P of a facet with wall vertices, the walls as planes (see the module documentation).
 pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
     let mut spheres = Vec::with_capacity(3);
@@ -292,9 +305,8 @@ mod tests {
     // Reference values are quoted with the 20 digits the 40-digit script printed.
     #![allow(clippy::excessive_precision)]
     use super::*;
-    use crate::geometry::exact::msp_exact;
-    use crate::geometry::exact::test_support::{scaled, sphere, wall, wall_far, Rng};
-    use crate::geometry::exact_msp::{accurate_triangle, triangle_perimeter_and_area};
+    use crate::geometry::exact_msp::{accurate_triangle, msp_exact, triangle_perimeter_and_area};
+    use crate::geometry::test_support::{scaled, sphere, wall, wall_far, Rng};
     use crate::geometry::Vec3;
     use approx::assert_relative_eq;
 
@@ -611,7 +623,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        #![proptest_config(crate::geometry::proptest_seed::fixed_seed(500))]
         #[test]
         fn never_nan(
             c in proptest::collection::vec(-1.0f64..3.0, 6),
