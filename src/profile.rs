@@ -47,7 +47,7 @@ pub struct ProfileOptions {
 #[serde(rename_all = "kebab-case")]
 pub enum BodyRadiusMethod {
     /// Yade's Cayley–Menger grid scan: the last grid point k·min(r)/50 before the first sign
-    /// change of the determinant, or ~1000 grid steps when there is none (spec §3).
+    /// change of the determinant, or ~1000 grid steps when there is none (docs/yade-2pfv.md §3).
     YadeScan,
     /// The exact sphere tangent to the four solids (walls as planes), solved directly: the
     /// smallest positive tangent radius, wherever its centre lies — the root Yade's scan
@@ -65,9 +65,10 @@ pub enum BodyRadiusMethod {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MspSolver {
-    /// Yade's bracket, decision tree and bisection to 1e-6·r_max (spec §4.2).
+    /// Yade's bracket, decision tree and bisection to 1e-6·r_max (docs/yade-2pfv.md §4.2).
     YadeBisection,
-    /// The root converged to ≤ 1e-14 relative (bracketed Newton/bisection hybrid).
+    /// The same decision tree, the root converged by Brent's method to a bracket of 4ε·r
+    /// (≤ 1e-14 relative).
     Converged,
 }
 
@@ -75,7 +76,7 @@ pub enum MspSolver {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WallThroatMethod {
-    /// |inscribed circle| computed with the huge wall spheres, as Yade (spec §4.1, §4.3).
+    /// |inscribed circle| computed with the huge wall spheres, as Yade (docs/yade-2pfv.md §4.1, §4.3).
     InscribedHugeSpheres,
     /// MS-P with the wall as a plane.
     MspPlanes,
@@ -96,7 +97,7 @@ pub enum WallVolumeConstants {
 #[serde(rename_all = "kebab-case")]
 pub enum SolidVolumeMethod {
     /// Yade's `volumeSolidPore`: the sector towards the far fictitious wall centres, solid
-    /// angle with `atan` (spec §2.2).
+    /// angle with `atan` (docs/yade-2pfv.md §2.2).
     YadeFarCentres,
     /// The sector bounded by the wall planes (their normals), solid angle with `atan2`.
     WallPlanes,
@@ -181,7 +182,7 @@ impl DrainageOptions {
 #[serde(rename_all = "kebab-case")]
 pub enum ForceMethod {
     /// Yade's `computeCapillaryForce`: pressure only, Yade's cross-sections and wall angles
-    /// (spec §6).
+    /// (docs/yade-2pfv.md §6).
     YadePressure,
     /// The seed's Eq. 3: pressure on the exact wetted surfaces plus the interfacial tension
     /// along the contact lines.

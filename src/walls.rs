@@ -1,5 +1,5 @@
 //! The six box walls as Yade represents them in the triangulation: fictitious spheres of
-//! radius R = FAR·(yMax − yMin), tangent to the box faces from outside (spec §1.2).
+//! radius R = FAR·(yMax − yMin), tangent to the box faces from outside (docs/yade-2pfv.md §1.2).
 //!
 //! Wall `k` (0..6) is xmin, xmax, ymin, ymax, zmin, zmax; its vertex id is `N + k`.
 

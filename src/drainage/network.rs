@@ -8,7 +8,7 @@ use super::DrainageError;
 
 /// A pore network reduced to what drainage needs: struct of arrays, indexed by pore and throat.
 ///
-/// Conventions (Yade 2023.02a, spec §5):
+/// Conventions (Yade 2023.02a, docs/yade-2pfv.md §5):
 /// * a pore with `touches_w` or `touches_nw` is a *reservoir* pore (Yade's `Pcondition` cells):
 ///   it is never drained and never counted unless a saturation set includes it explicitly;
 ///   `touches_nw` pores (including those touching both faces) are non-wetting (NW) from the

@@ -1,6 +1,6 @@
 //! The `yade` profile: quasi-static drainage stepped over a pc schedule, trapping decided only at
 //! the end of each step — Yade 2023.02a `TwoPhaseFlowEngine::invasion1` with
-//! `isPhaseTrapped = True`, `recursiveInvasion = True` (spec §5.2–5.4) — computed without
+//! `isPhaseTrapped = True`, `recursiveInvasion = True` (docs/yade-2pfv.md §5.2–5.4) — computed without
 //! sweeping every cell on every step.
 //!
 //! # Algorithm

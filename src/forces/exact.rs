@@ -166,7 +166,7 @@ pub fn exact_facet(cell: &[CellVertex; 4], j: usize, c_cell: &Vec3, c_nb: &Vec3)
     }
 }
 
-/// The MS-P contact loop of a throat of three spheres at meniscus radius `rt` (spec §4.2's
+/// The MS-P contact loop of a throat of three spheres at meniscus radius `rt` (docs/yade-2pfv.md §4.2's
 /// geometry, in the throat plane).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLoop {

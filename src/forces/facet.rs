@@ -1,4 +1,4 @@
-//! Per-facet geometry of the force computation (spec §6.1): the weighted circumcentre of a
+//! Per-facet geometry of the force computation (docs/yade-2pfv.md §6.1): the weighted circumcentre of a
 //! cell, the facet area vector S_j, the sphere cross-sections, the overlap term S0, the fluid
 //! ratio and the solid lines ℓ_y — in Yade 2023.02a's floating-point operation order (CGAL
 //! `Vector_3` arithmetic: component-wise, dot products and squared lengths summed left to
@@ -20,7 +20,7 @@ pub(crate) fn weight(v: &CellVertex) -> f64 {
 
 /// The weighted circumcentre (power centre) of four weighted points, as CGAL's
 /// `weighted_circumcenterC3` computes it with the vertices in cell storage order (Yade's
-/// `Tesselation::circumCenter`, which sets every cell's `info()` point). Spec §1.5.
+/// `Tesselation::circumCenter`, which sets every cell's `info()` point). docs/yade-2pfv.md §1.5.
 pub fn weighted_circumcenter(v: &[CellVertex; 4]) -> Vec3 {
     let p = v[0].point();
     let pw = weight(&v[0]);
@@ -112,7 +112,7 @@ pub(crate) fn facet_of(cell: &[CellVertex; 4], j: usize) -> [CellVertex; 3] {
 }
 
 /// The facet area vector S_j of facet `j`, oriented into the cell by Yade's rule
-/// `S·(c_nb − c_cell) ≤ 0` (spec §6.1; Yade's `volumePoreVoronoiFraction`):
+/// `S·(c_nb − c_cell) ≤ 0` (docs/yade-2pfv.md §6.1; Yade's `volumePoreVoronoiFraction`):
 ///
 /// * 0 walls: `½ (v0 − v2) × (v1 − v2)`;
 /// * 1 wall: `(h·n) × (v_Re2 − v_Re1)`, `h = plane − ½(v_Re2,a + v_Re1,a)` (the quadrilateral

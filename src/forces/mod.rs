@@ -8,7 +8,7 @@
 //! Bodies: spheres 0..N−1 (packing order), walls N..N+5 (xmin, xmax, ymin, ymax, zmin, zmax).
 //! A sphere that is not a vertex of the triangulation (hidden) gets a zero force.
 //!
-//! # `yade` profile ([`YadeForces`]) — spec §6, Yade 2023.02a to the bit
+//! # `yade` profile ([`YadeForces`]) — docs/yade-2pfv.md §6, Yade 2023.02a to the bit
 //!
 //! Pressure only. For each cell c at pressure p and each facet j with a finite neighbour,
 //! n̂ = S_j/|S_j| (S_j pointing into c):
@@ -37,7 +37,7 @@
 //!   contact line must hold Δp·A_f towards the W pore (m̂): this is the interface's force
 //!   balance, and what makes the forces on all bodies sum to zero.
 //! * **The contact line, throats of three spheres** ([`ContactLines::Msp`]): the MS-P picture
-//!   at the throat's entry radius r_t (spec §4.2): three pendular W corner menisci, arcs of
+//!   at the throat's entry radius r_t (docs/yade-2pfv.md §4.2): three pendular W corner menisci, arcs of
 //!   radius r_t in the throat plane tangent to two grains each, and the NW section S_NW(r_t)
 //!   between them ([`msp_contact_loop`]). The meniscus meets grain k along its NW–solid arc
 //!   (r_k·ψ_k, ψ_k = θ_k minus the two corner-meniscus angles at k) and meets the corner

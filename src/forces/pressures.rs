@@ -1,4 +1,4 @@
-//! Pore pressures of a drainage state, in a chosen gauge (spec §5.2 step 1, §6.2).
+//! Pore pressures of a drainage state, in a chosen gauge (docs/yade-2pfv.md §5.2 step 1, §6.2).
 //!
 //! At the end of schedule step k (capillary pressure pc_k), Yade's `updatePressure` leaves
 //! every cell at one of three pressures: NW pores (drained, and the NW-reservoir cells) at P_n;

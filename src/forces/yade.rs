@@ -1,4 +1,4 @@
-//! Yade-profile forces: Yade 2023.02a's `computeFacetPoreForcesWithCache` (spec §6), as its
+//! Yade-profile forces: Yade 2023.02a's `computeFacetPoreForcesWithCache` (docs/yade-2pfv.md §6), as its
 //! cached path computes them.
 //!
 //! Precomputation ([`YadeForces::new`], once per network, parallel over cells): per cell the

@@ -1,4 +1,4 @@
-//! Building the pore network from a packing (spec §1–§4).
+//! Building the pore network from a packing (docs/yade-2pfv.md §1–§4).
 
 use super::{NetworkTimings, PoreNetwork, ReservoirFaces, ThroatMethod, FACET_VERTICES};
 use crate::geometry::body_radius::body_radius_yade;

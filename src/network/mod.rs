@@ -16,7 +16,7 @@ use crate::walls::Walls;
 use serde::{Deserialize, Serialize};
 
 /// Facet `j` of a cell is the triangle opposite vertex `j`, with its vertices in this order
-/// (spec §0).
+/// (docs/yade-2pfv.md §0).
 pub const FACET_VERTICES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
 
 /// Reservoir class of a pore: cells touching the W or NW face of the box. A cell touching both
