@@ -10,10 +10,11 @@ use super::quantity::{compare_pairs, exact_column, float_column, key_sets};
 use super::stats::{absolute_difference, relative_difference};
 use super::table::{columns, CsvTable};
 use super::tolerances::Tolerances;
+use crate::output::contract;
 use std::path::Path;
 
-pub(crate) const WRC_FILE: &str = "wrc.csv";
-pub(crate) const STATES_FILE: &str = "pore_states.csv";
+pub(crate) const WRC_FILE: &str = contract::WRC;
+pub(crate) const STATES_FILE: &str = contract::PORE_STATES;
 
 /// Two pc values of the same step are the same schedule when they agree to this relative
 /// difference.
@@ -22,8 +23,8 @@ pub(crate) const SCHEDULE_REL: f64 = 1e-12;
 /// How many pore-state mismatches the report lists.
 pub(crate) const STATES_LIST_FIRST: usize = 20;
 
-const WRC_FIXED: [&str; 6] = ["step", "pc", "pc_norm", "sw", "n_drained", "n_trapped"];
-pub(crate) const STRAIN_COLUMN: &str = "strain_yy";
+const WRC_FIXED: [&str; 6] = contract::WRC_COLUMNS;
+pub(crate) const STRAIN_COLUMN: &str = contract::STRAIN_YY;
 
 /// One row of `wrc.csv`.
 #[derive(Clone, Debug)]
@@ -248,8 +249,8 @@ impl Keyed for PoreState {
 
 pub(crate) fn read_states(path: &Path) -> Result<Indexed<PoreState>, CompareError> {
     let mut t = CsvTable::open(path)?;
-    let ids = columns(&t, ["v0", "v1", "v2", "v3"])?;
-    let [drained, trapped] = columns(&t, ["drained_step", "trapped_step"])?;
+    let ids = columns(&t, contract::PORE_KEY)?;
+    let [drained, trapped] = columns(&t, contract::PORE_STATES_COLUMNS)?;
     let mut rows = Vec::new();
     t.for_each_row(|row| {
         rows.push(PoreState {

@@ -9,10 +9,11 @@ use super::quantity::{compare_pairs, key_sets};
 use super::stats::NonFinite;
 use super::table::{columns, CsvTable};
 use super::tolerances::Tolerances;
+use crate::output::contract;
 use std::collections::HashMap;
 use std::path::Path;
 
-pub(crate) const FILE: &str = "forces.csv";
+pub(crate) const FILE: &str = contract::FORCES;
 
 /// One row of `forces.csv`.
 #[derive(Clone, Debug)]
@@ -35,7 +36,7 @@ impl Keyed for Force {
 
 pub(crate) fn read(path: &Path) -> Result<Indexed<Force>, CompareError> {
     let mut t = CsvTable::open(path)?;
-    let [step, body, fx, fy, fz] = columns(&t, ["step", "body", "fx", "fy", "fz"])?;
+    let [step, body, fx, fy, fz] = columns(&t, contract::FORCES_COLUMNS)?;
     let mut rows = Vec::new();
     t.for_each_row(|row| {
         rows.push(Force {

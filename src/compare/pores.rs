@@ -9,10 +9,11 @@ use super::quantity::{exact_column, float_column, key_sets};
 use super::stats::relative_difference;
 use super::table::{columns, CsvTable};
 use super::tolerances::Tolerances;
+use crate::output::contract;
 use std::fmt;
 use std::path::Path;
 
-pub(crate) const FILE: &str = "pores.csv";
+pub(crate) const FILE: &str = contract::PORES;
 
 /// The reservoir class of a pore.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,19 +79,12 @@ pub(crate) struct PoreTable {
 
 pub(crate) fn read(path: &Path) -> Result<PoreTable, CompareError> {
     let mut t = CsvTable::open(path)?;
-    let ids = columns(&t, ["v0", "v1", "v2", "v3"])?;
-    let [n_walls, volume, void_volume, body_radius, reservoir] = columns(
-        &t,
-        [
-            "n_walls",
-            "volume",
-            "void_volume",
-            "body_radius",
-            "reservoir",
-        ],
-    )?;
-    let cell_id = t.optional("cell_id");
-    let cgal = t.optional("cgal_vertices");
+    let ids = columns(&t, contract::PORE_KEY)?;
+    let c = contract::PORES_COLUMNS;
+    let [n_walls, volume, void_volume, body_radius, reservoir] =
+        columns(&t, [c[4], c[5], c[6], c[7], c[8]])?;
+    let cell_id = t.optional(c[9]);
+    let cgal = t.optional(c[10]);
     let mut rows = Vec::new();
     let mut unsorted = 0;
     t.for_each_row(|row| {

@@ -3,11 +3,12 @@
 //! comparison depends on it.
 
 use super::agreement::ProvenanceField;
+use crate::output::contract;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-pub(crate) const FILE: &str = "run.json";
+pub(crate) const FILE: &str = contract::RUN_JSON;
 
 /// Longest value shown; longer ones (a long command line) are cut with an ellipsis.
 const MAX_CHARS: usize = 160;

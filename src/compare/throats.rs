@@ -9,11 +9,12 @@ use super::quantity::{exact_column, float_column, key_sets};
 use super::stats::relative_difference;
 use super::table::{columns, CsvTable};
 use super::tolerances::Tolerances;
+use crate::output::contract;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
-pub(crate) const FILE: &str = "throats.csv";
+pub(crate) const FILE: &str = contract::THROATS;
 
 /// One row of `throats.csv`.
 #[derive(Clone, Debug)]
@@ -50,8 +51,9 @@ pub(crate) fn family(method: &str) -> &str {
 
 pub(crate) fn read(path: &Path) -> Result<ThroatTable, CompareError> {
     let mut t = CsvTable::open(path)?;
-    let ids = columns(&t, ["a", "b", "c"])?;
-    let [entry_radius, method] = columns(&t, ["entry_radius", "method"])?;
+    let ids = columns(&t, contract::THROAT_KEY)?;
+    let c = contract::THROATS_COLUMNS;
+    let [entry_radius, method] = columns(&t, [c[3], c[4]])?;
     let mut interned: HashMap<String, (Arc<str>, Arc<str>)> = HashMap::new();
     let mut rows = Vec::new();
     let mut unsorted = 0;
