@@ -179,10 +179,23 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("twophase: error: {e:#}");
+            eprintln!("twophase: error: {}", one_cause_each(&e));
             ExitCode::from(2)
         }
     }
+}
+
+/// The error and its causes, each said once: a cause whose text the message already holds
+/// (a library error that prints its source) is not repeated.
+fn one_cause_each(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text = format!("{text}: {c}");
+        }
+    }
+    text
 }
 
 fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {

@@ -114,6 +114,7 @@ fn check_case(case: &Path) {
         let ours_dir = out.path().join(dir.file_name().unwrap());
         std::fs::create_dir_all(&ours_dir).unwrap();
         std::fs::write(ours_dir.join("forces.csv"), forces_csv(&frames)).unwrap();
+        std::fs::write(ours_dir.join("run.json"), "{\"program\": \"twophase\"}").unwrap();
 
         // Per-step summary (printed with --nocapture), then the gate.
         let yade_text = std::fs::read_to_string(dir.join("forces.csv")).unwrap();

@@ -9,6 +9,9 @@ pub enum CompareError {
     #[error("{dir}: not a results directory (it does not exist or is not a directory)")]
     NotADirectory { dir: PathBuf },
 
+    #[error("{dir}: no run.json: not a finished run (a run writes run.json last; an interrupted or half-copied directory has none)")]
+    NoRunRecord { dir: PathBuf },
+
     #[error("{file}: cannot read: {source}")]
     Io {
         file: PathBuf,

@@ -86,6 +86,11 @@ pub fn compare_dirs(
                 dir: dir.to_path_buf(),
             });
         }
+        if !dir.join(provenance::FILE).is_file() {
+            return Err(CompareError::NoRunRecord {
+                dir: dir.to_path_buf(),
+            });
+        }
     }
     let files: Vec<FileStatus> = CONTRACT_FILES
         .iter()
@@ -208,12 +213,24 @@ mod tests {
     const PORES: &str = "v0,v1,v2,v3,n_walls,volume,void_volume,body_radius,reservoir\n\
                          0,1,2,3,0,1,0.5,0.2,none\n1,2,3,4,0,2,1,0.3,W\n";
 
+    /// A finished run's directory: `files` and a run.json.
     fn dir_with(files: &[(&str, &str)]) -> tempfile::TempDir {
         let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("run.json"), "{}").unwrap();
         for (name, text) in files {
             std::fs::write(d.path().join(name), text).unwrap();
         }
         d
+    }
+
+    #[test]
+    fn a_directory_without_run_json_is_not_a_finished_run() {
+        let a = dir_with(&[("pores.csv", PORES)]);
+        let b = dir_with(&[("pores.csv", PORES)]);
+        std::fs::remove_file(b.path().join("run.json")).unwrap();
+        let e = compare_dirs(a.path(), b.path(), None).unwrap_err();
+        assert!(matches!(e, CompareError::NoRunRecord { .. }), "{e}");
+        assert!(e.to_string().contains("no run.json"), "{e}");
     }
 
     #[test]

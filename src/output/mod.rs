@@ -1,6 +1,6 @@
 //! The results directory: the contract's names ([`contract`]), its tables ([`tables`]), the
-//! figures ([`plot`]), the ParaView file ([`vtk`]), and the staging of a run's files so they
-//! are written together ([`Staged`], [`write_atomic`]).
+//! figures ([`plot`]), the ParaView file ([`vtk`]), and the writing of a run as a whole or not
+//! at all ([`Staged`], [`Transaction`]; [`write_atomic`] for single files).
 //!
 //! Nothing here computes physics; it only turns plain data into files that read back exactly
 //! (floats are written in Rust's shortest round-trip form).
@@ -8,7 +8,10 @@
 pub mod contract;
 pub mod plot;
 pub mod tables;
+mod transaction;
 pub mod vtk;
+
+pub use transaction::{Transaction, WriteError};
 
 use std::io::Write;
 use std::path::Path;
@@ -69,8 +72,8 @@ mod tests {
     }
 }
 
-/// Files of one results directory, staged in memory and written together at the end, so a
-/// run that fails never leaves a mix of new and old files.
+/// Files of one results directory, staged in memory and written together at the end by a
+/// [`Transaction`], so a run that fails never leaves a mix of new and old files.
 #[derive(Default)]
 pub struct Staged {
     files: Vec<(String, Vec<u8>)>,
@@ -85,25 +88,6 @@ impl Staged {
     pub fn add(&mut self, name: &str, bytes: impl Into<Vec<u8>>) {
         self.files.retain(|(n, _)| n != name);
         self.files.push((name.to_string(), bytes.into()));
-    }
-
-    /// Moves every file of `other` in, under the relative directory `prefix` (e.g. `"yade/"`).
-    pub fn absorb(&mut self, other: Staged, prefix: &str) {
-        for (name, bytes) in other.files {
-            self.add(&format!("{prefix}{name}"), bytes);
-        }
-    }
-
-    /// Writes every staged file into `dir` (each atomically), creating `dir` if needed.
-    pub fn commit(self, dir: &Path) -> std::io::Result<Vec<std::path::PathBuf>> {
-        std::fs::create_dir_all(dir)?;
-        let mut written = Vec::new();
-        for (name, bytes) in self.files {
-            let path = dir.join(&name);
-            write_atomic(&path, &bytes)?;
-            written.push(path);
-        }
-        Ok(written)
     }
 }
 

@@ -30,7 +30,7 @@ use crate::network::{build_network, NetworkError, PoreNetwork, ReservoirFaces};
 use crate::output::contract;
 use crate::output::plot::PlotError;
 use crate::output::tables::{self, PoreKeys, TableError};
-use crate::output::{write_atomic, Staged};
+use crate::output::{Staged, Transaction, WriteError};
 use crate::packing::{read_packing, Packing, PackingError, PackingWarning};
 use crate::profile::{Profile, ProfileOptions};
 use crate::scene::{Scene, SceneError};
@@ -67,22 +67,8 @@ pub enum JobError {
     Plot(#[from] PlotError),
     #[error("tables: {0}")]
     Table(#[from] TableError),
-    #[error("{path}: cannot write results: {source}")]
-    Write {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-}
-
-fn commit(staged: Staged, out: &Path) -> Result<(), JobError> {
-    staged
-        .commit(out)
-        .map(drop)
-        .map_err(|source| JobError::Write {
-            path: out.to_path_buf(),
-            source,
-        })
+    #[error(transparent)]
+    Write(#[from] WriteError),
 }
 
 /// What a network job did.
@@ -105,6 +91,7 @@ pub fn network_job(
     faces: ReservoirFaces,
 ) -> Result<NetworkJob, JobError> {
     let start = Instant::now();
+    let tx = Transaction::begin(out)?;
     let (packing, warnings) = read_packing(packing_path)?;
     let read_s = start.elapsed().as_secs_f64();
     let options = profile.options().network;
@@ -133,7 +120,7 @@ pub fn network_job(
                 .with("total_s", total_s),
         );
     staged.add(contract::RUN_JSON, record.text());
-    commit(staged, out)?;
+    tx.commit(staged)?;
     Ok(NetworkJob {
         packing,
         network,
@@ -191,6 +178,7 @@ pub fn run_scene(
     out: &Path,
 ) -> Result<SceneRun, JobError> {
     let start = Instant::now();
+    let tx = Transaction::begin(out)?;
     let plan = Plan::resolve(scene, scene_file)?;
     let runs = plan
         .profiles()
@@ -206,16 +194,17 @@ pub fn run_scene(
             record::profile_run(&plan, run).text(),
         );
     }
-    commit(staged, out)?;
+    if runs.len() > 1 {
+        staged.add(contract::RUN_JSON, record::scene_index(&plan, &runs).text());
+    }
     let mut figures = if scene.output.plots {
-        figures::scene_figures(out, &plan.packing, &runs)?
+        tx.write_with(|dir| figures::scene_figures(dir, &plan.packing, &runs))?
     } else {
         Vec::new()
     };
     let Plan {
         packing, warnings, ..
     } = plan;
-    let report_path = out.join("report.md");
     let mut run = SceneRun {
         packing,
         warnings,
@@ -224,16 +213,10 @@ pub fn run_scene(
         out: out.to_path_buf(),
         total_s: start.elapsed().as_secs_f64(),
     };
-    figures.push(report_path.clone());
-    run.figures = figures;
-    write_atomic(
-        &report_path,
-        report::scene_report(scene, scene_file, &run).as_bytes(),
-    )
-    .map_err(|source| JobError::Write {
-        path: report_path,
-        source,
-    })?;
+    figures.push(tx.staging().join("report.md"));
+    run.figures = figures.iter().map(|f| tx.final_path(f)).collect();
+    staged.add("report.md", report::scene_report(scene, scene_file, &run));
+    tx.commit(staged)?;
     Ok(run)
 }
 
@@ -263,6 +246,7 @@ pub struct GenericRun {
 /// font is only a warning there: the tables are the result).
 pub fn generic_drainage_job(job: &GenericDrainage, out: &Path) -> Result<GenericRun, JobError> {
     let t0 = Instant::now();
+    let tx = Transaction::begin(out)?;
     let g = read_generic(job.network)?;
     let net = &g.network;
     if job.rules.trapping && !net.touches_w.iter().any(|&o| o) {
@@ -313,10 +297,10 @@ pub fn generic_drainage_job(job: &GenericDrainage, out: &Path) -> Result<Generic
                 .with("drainage_s", drainage_s),
         );
     staged.add(contract::RUN_JSON, record.text());
-    commit(staged, out)?;
-    if let Err(e) = figures::generic_wrc(out, job.profile, &d) {
+    if let Err(e) = tx.write_with(|dir| figures::generic_wrc(dir, job.profile, &d)) {
         eprintln!("warning: {e}");
     }
+    tx.commit(staged)?;
     Ok(GenericRun {
         n_pores: net.n_pores(),
         n_throats: net.n_throats(),

@@ -198,6 +198,24 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
     record
 }
 
+/// The top-level `run.json` of a scene run with several profiles: what ran where (each
+/// profile's own record is in its directory).
+pub(crate) fn scene_index(plan: &Plan, runs: &[ProfileRun]) -> Record {
+    Record::new()
+        .set(
+            "scene_file",
+            plan.scene_file.map(|p| p.display().to_string()),
+        )
+        .set("packing", plan.scene.packing.display().to_string())
+        .set("overrides", &plan.scene.overrides)
+        .set(
+            "profiles",
+            runs.iter()
+                .map(|r| json!({"profile": r.profile.name(), "dir": plan.prefix(r.profile)}))
+                .collect::<Vec<_>>(),
+        )
+}
+
 /// The strain curve's key figures: the peak (largest |ε|) and where, the final strain, the DEM
 /// iterations and the rebuilds.
 pub(crate) fn strain_summary(c: &crate::coupling::CoupledOutcome, d: &Drainage) -> Value {
