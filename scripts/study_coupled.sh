@@ -40,7 +40,7 @@ done
     echo
     echo "A = \`$a\`, B = \`$b\`"
     echo
-    $BIN compare "$a" "$b" | sed -n '/^## wrc.csv: strain_yy/,/^## pore_states/p' | sed '1d;$d'
+    $BIN compare --no-gate "$a" "$b" | sed -n '/^## wrc.csv: strain_yy/,/^## pore_states/p' | sed '1d;$d'
   done
 } > "$OUT/report.md"
 echo "report: $OUT/report.md"

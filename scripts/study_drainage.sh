@@ -41,7 +41,7 @@ TOML
   $BIN run "$d/events-on-yade-network.toml" --out "$d/exact-drainage-yade-network" >/dev/null
   for pair in "yade exact" "yade exact-drainage-yade-network"; do
     set -- $pair
-    $BIN compare "$d/$1" "$d/$2" --report "$d/compare-$1-vs-$2.md" >/dev/null
+    $BIN compare --no-gate "$d/$1" "$d/$2" --report "$d/compare-$1-vs-$2.md" >/dev/null
     python3 - "$d/$1/wrc.csv" "$d/$2/wrc.csv" "$step" "$1" "$2" <<'PY'
 import csv, sys
 a = list(csv.DictReader(open(sys.argv[1]))); b = list(csv.DictReader(open(sys.argv[2])))

@@ -155,12 +155,21 @@ struct CompareArgs {
     a: PathBuf,
     /// The second results directory.
     b: PathBuf,
-    /// Tolerances (TOML) that gate the comparison; without it nothing is gated.
-    #[arg(long, value_name = "FILE")]
+    /// Tolerances (TOML) that gate the comparison. Without it, the built-in gate of A's
+    /// profile: for `yade`, yade-scripts/tolerances.toml (identical sets and states, values to
+    /// 1e-12); otherwise identical pore and throat sets; and every contract file in both.
+    #[arg(long, value_name = "FILE", conflicts_with = "no_gate")]
     tolerances: Option<PathBuf>,
+    /// Gate nothing: the informational table only (exit 0 unless the input is unusable).
+    #[arg(long)]
+    no_gate: bool,
     /// Write the Markdown report here (default: stdout) and print a short summary.
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// When the pc schedules differ, read B at A's steps (B's last step at or below each pc of
+    /// A) instead of refusing.
+    #[arg(long)]
+    resample: bool,
 }
 
 fn main() -> ExitCode {
@@ -362,13 +371,17 @@ fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    use twophase::compare::{compare_dirs, Tolerances};
-    let tolerances = args
-        .tolerances
-        .as_deref()
-        .map(Tolerances::from_file)
-        .transpose()?;
-    let agreement = compare_dirs(&args.a, &args.b, tolerances.as_ref())?;
+    use twophase::compare::{compare_dirs_with, profile_of, Options, Tolerances};
+    let tolerances = match (&args.tolerances, args.no_gate) {
+        (Some(file), _) => Some(Tolerances::from_file(file)?),
+        (None, true) => None,
+        (None, false) => Some(Tolerances::default_for(profile_of(&args.a).as_deref())),
+    };
+    let options = Options {
+        resample: args.resample,
+        same_files: !args.no_gate,
+    };
+    let agreement = compare_dirs_with(&args.a, &args.b, tolerances.as_ref(), &options)?;
     let markdown = agreement.to_markdown();
     match &args.report {
         Some(path) => {

@@ -176,6 +176,7 @@ fn run(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
     )
 }
 
+/// `twophase compare A B` with these tolerances, or `--no-gate` without.
 fn compare(d: &Dirs, tolerances: Option<&str>) -> (i32, String, String) {
     let mut args = vec![d.a.as_os_str().to_owned(), d.b.as_os_str().to_owned()];
     if let Some(text) = tolerances {
@@ -183,6 +184,8 @@ fn compare(d: &Dirs, tolerances: Option<&str>) -> (i32, String, String) {
         std::fs::write(&path, text).unwrap();
         args.push("--tolerances".into());
         args.push(path.into_os_string());
+    } else {
+        args.push("--no-gate".into());
     }
     let refs: Vec<&std::ffi::OsStr> = args.iter().map(|s| s.as_os_str()).collect();
     run(&refs)
@@ -522,4 +525,20 @@ fn bad_tolerances_and_missing_directories_are_unusable() {
     let (code, _, err) = run(&[d.a.as_os_str(), missing.as_os_str()]);
     assert_eq!(code, 2);
     assert!(err.contains("nowhere"), "{err}");
+}
+
+#[test]
+fn without_tolerances_the_profile_gate_applies() {
+    let c = Case::new();
+    let d = dirs(&c, &c);
+    let (code, out, err) = run(&[d.a.as_os_str(), d.b.as_os_str()]);
+    assert_eq!(code, 0, "{err}{out}");
+    assert!(out.contains("| tolerances | `built-in"), "{out}");
+    assert!(out.contains("## Gated checks"), "{out}");
+    // a file on one side only fails the built-in gate
+    std::fs::remove_file(d.b.join("forces.csv")).unwrap();
+    let (code, out, _) = run(&[d.a.as_os_str(), d.b.as_os_str()]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("| files | forces.csv |"), "{out}");
+    assert!(out.contains("missing in B"), "{out}");
 }

@@ -137,7 +137,70 @@ pub(crate) fn check_schedules(a: &WrcTable, b: &WrcTable) -> Result<(), CompareE
     Ok(())
 }
 
-/// The WRC comparison; the schedules must have been checked with [`check_schedules`].
+/// `b`'s curve read at `a`'s steps, for schedules that differ: at each pc of `a`, the state
+/// of `b`'s last step at or below it (quasi-static: nothing moves between steps), or the
+/// saturated start (sw 1, strain 0) before `b`'s first step. Rows take `a`'s step, pc and
+/// pc_norm.
+pub(crate) fn resample(b: &WrcTable, onto: &WrcTable) -> Result<WrcTable, CompareError> {
+    let mut own: Vec<&WrcRow> = b.rows.rows.iter().collect();
+    own.sort_by_key(|r| r.step);
+    let mut at: Vec<&WrcRow> = onto.rows.rows.iter().collect();
+    at.sort_by_key(|r| r.step);
+    let rows = at
+        .iter()
+        .map(|a| {
+            let reached = own.partition_point(|r| r.pc <= a.pc * (1.0 + SCHEDULE_REL));
+            let mut row = match reached.checked_sub(1) {
+                Some(k) => own[k].clone(),
+                None => WrcRow {
+                    step: a.step,
+                    line: 0,
+                    pc: a.pc,
+                    pc_norm: a.pc_norm,
+                    sw: 1.0,
+                    n_drained: 0,
+                    n_trapped: 0,
+                    strain_yy: b.has_strain.then_some(0.0),
+                    extras: vec![f64::NAN; b.extra_names.len()],
+                },
+            };
+            (row.step, row.pc, row.pc_norm) = (a.step, a.pc, a.pc_norm);
+            row
+        })
+        .collect();
+    Ok(WrcTable {
+        rows: Indexed::new(&b.rows.file, rows)?,
+        has_strain: b.has_strain,
+        extra_names: b.extra_names.clone(),
+        non_numeric: b.non_numeric.clone(),
+    })
+}
+
+/// `states` (of the schedule of `own`) with every step moved to the first step of `onto` whose
+/// pc reaches the pc of that step (−1 when none does): the step at which `onto`'s schedule
+/// sees the change.
+pub(crate) fn translate_states(states: &mut Indexed<PoreState>, own: &WrcTable, onto: &WrcTable) {
+    let mut target: Vec<(i64, f64)> = onto.rows.rows.iter().map(|r| (r.step, r.pc)).collect();
+    target.sort_by_key(|t| t.0);
+    let pc_of = |step: i64| own.rows.index.get(&step).map(|&i| own.rows.rows[i].pc);
+    let moved = |step: i64| -> i64 {
+        if step < 0 {
+            return step;
+        }
+        let Some(pc) = pc_of(step) else {
+            return -1;
+        };
+        let k = target.partition_point(|t| t.1 < pc * (1.0 - SCHEDULE_REL));
+        target.get(k).map_or(-1, |t| t.0)
+    };
+    for p in &mut states.rows {
+        p.drained_step = moved(p.drained_step);
+        p.trapped_step = moved(p.trapped_step);
+    }
+}
+
+/// The WRC comparison; the schedules must have been checked with [`check_schedules`] (or `b`
+/// resampled onto `a`'s with [`resample`]).
 pub(crate) fn compare_wrc(a: &WrcTable, b: &WrcTable, tol: Option<&Tolerances>) -> Section {
     let (ta, tb) = (&a.rows, &b.rows);
     let m = match_rows(ta, tb);

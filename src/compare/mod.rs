@@ -71,6 +71,17 @@ fn read_both<T: Send>(
     Ok((ra?, rb?))
 }
 
+/// How two directories are compared.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Options {
+    /// A contract file present on one side only is a failed check (not only a note).
+    pub same_files: bool,
+    /// When the pc schedules differ, read B at A's steps ([`drainage`'s resampling: B's last
+    /// step at or below each pc of A) instead of failing; pore states move to the first step of
+    /// A that reaches their pc.
+    pub resample: bool,
+}
+
 /// Compares every contract file present in both `a` and `b`. With `tolerances`, the quantities
 /// they name are gated (see [`Agreement::passed`]); a file they need but one side lacks is an
 /// error. Errors mean unusable input: a missing directory, a required file or column missing,
@@ -79,6 +90,16 @@ pub fn compare_dirs(
     a: &Path,
     b: &Path,
     tolerances: Option<&Tolerances>,
+) -> Result<Agreement, CompareError> {
+    compare_dirs_with(a, b, tolerances, &Options::default())
+}
+
+/// [`compare_dirs`] under `options`.
+pub fn compare_dirs_with(
+    a: &Path,
+    b: &Path,
+    tolerances: Option<&Tolerances>,
+    options: &Options,
 ) -> Result<Agreement, CompareError> {
     for dir in [a, b] {
         if !dir.is_dir() {
@@ -143,6 +164,7 @@ pub fn compare_dirs(
         let (ta, tb) = read_both(a, b, throats::FILE, throats::read)?;
         sections.push(throats::compare(&ta, &tb, tolerances));
     }
+    let mut schedules = None;
     if both(drainage::WRC_FILE) {
         let (wa, wb) = read_both(a, b, drainage::WRC_FILE, drainage::read_wrc)?;
         for req in requirements.iter().filter(|r| r.column.is_some()) {
@@ -157,15 +179,41 @@ pub fn compare_dirs(
                 }
             }
         }
-        drainage::check_schedules(&wa, &wb)?;
-        sections.push(drainage::compare_wrc(&wa, &wb, tolerances));
+        let resampled = match drainage::check_schedules(&wa, &wb) {
+            Ok(()) => None,
+            Err(_) if options.resample => Some(drainage::resample(&wb, &wa)?),
+            Err(e) => return Err(e),
+        };
+        let wb_read = resampled.as_ref().unwrap_or(&wb);
+        let mut section = drainage::compare_wrc(&wa, wb_read, tolerances);
+        if resampled.is_some() {
+            section.notes.push(Note::new(format!(
+                "the pc schedules differ ({} steps in A, {} in B): B is read at A's steps, each \
+                 at B's last step at or below A's pc",
+                wa.rows.rows.len(),
+                wb.rows.rows.len()
+            )));
+        }
+        sections.push(section);
         if wa.has_strain && wb.has_strain {
-            sections.push(strain::compare(&wa, &wb, tolerances));
+            sections.push(strain::compare(&wa, wb_read, &wb, tolerances));
+        }
+        if resampled.is_some() {
+            schedules = Some((wa, wb));
         }
     }
     if both(drainage::STATES_FILE) {
-        let (sa, sb) = read_both(a, b, drainage::STATES_FILE, drainage::read_states)?;
-        sections.push(drainage::compare_states(&sa, &sb, tolerances));
+        let (sa, mut sb) = read_both(a, b, drainage::STATES_FILE, drainage::read_states)?;
+        if let Some((wa, wb)) = &schedules {
+            drainage::translate_states(&mut sb, wb, wa);
+        }
+        let mut section = drainage::compare_states(&sa, &sb, tolerances);
+        if schedules.is_some() {
+            section.notes.push(Note::new(
+                "B's steps are moved to the first step of A whose pc reaches them",
+            ));
+        }
+        sections.push(section);
     }
     if both(forces::FILE) {
         let (fa, fb) = read_both(a, b, forces::FILE, forces::read)?;
@@ -182,6 +230,26 @@ pub fn compare_dirs(
         ));
     }
 
+    if options.same_files {
+        let one_sided: Vec<&FileStatus> = files
+            .iter()
+            .filter(|f| f.in_a != f.in_b && f.file != provenance::FILE)
+            .collect();
+        let mut section = Section::new("files");
+        for f in &one_sided {
+            let mut row = Row::new(f.file);
+            row.gate = Some(Gate {
+                tolerance: "in both".into(),
+                passed: false,
+                reason: Some(format!("missing in {}", if f.in_a { "B" } else { "A" })),
+            });
+            section.rows.push(row);
+        }
+        if !one_sided.is_empty() {
+            sections.insert(0, section);
+        }
+    }
+
     Ok(Agreement {
         a: a.to_path_buf(),
         b: b.to_path_buf(),
@@ -195,6 +263,13 @@ pub fn compare_dirs(
         provenance_notes,
         sections,
     })
+}
+
+/// The `profile` field of `dir`'s run.json, if it has one.
+pub fn profile_of(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join(provenance::FILE)).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get("profile")?.as_str().map(str::to_owned)
 }
 
 /// The process exit code of a comparison: 0 when every gated tolerance holds, 1 when one fails,
@@ -294,5 +369,37 @@ mod tests {
             ),
             "{err}"
         );
+    }
+
+    #[test]
+    fn different_schedules_are_read_at_a_steps_when_asked() {
+        let h = "step,pc,pc_norm,sw,n_drained,n_trapped\n";
+        let a = dir_with(&[(
+            "wrc.csv",
+            &format!("{h}0,1,1,1,0,0\n1,2,2,0.5,3,0\n2,3,3,0.2,5,1\n"),
+        )]);
+        let b = dir_with(&[(
+            "wrc.csv",
+            &format!(
+                "{h}0,0.5,0.5,1,0,0\n1,1,1,1,0,0\n2,1.5,1.5,0.8,1,0\n3,2,2,0.5,3,0\n4,2.5,2.5,0.4,4,0\n5,3,3,0.25,5,1\n"
+            ),
+        )]);
+        assert!(matches!(
+            compare_dirs(a.path(), b.path(), None),
+            Err(CompareError::ScheduleMismatch { .. })
+        ));
+        let options = Options {
+            resample: true,
+            ..Default::default()
+        };
+        let r = compare_dirs_with(a.path(), b.path(), None, &options).unwrap();
+        let sw = r.sections[0]
+            .rows
+            .iter()
+            .find(|r| r.quantity == "sw")
+            .unwrap();
+        // at A's pc 1, 2, 3 B is at 1, 0.5, 0.25
+        assert_eq!(sw.max, Some(0.25 - 0.2));
+        assert_eq!(sw.matched, 3);
     }
 }

@@ -95,6 +95,25 @@ impl Agreement {
                 ))
         );
 
+        let gated: Vec<(&str, &Row)> = self.gated().collect();
+        if !gated.is_empty() {
+            let _ = writeln!(
+                md,
+                "## Gated checks\n\n| file | quantity | max | tolerance | result |\n|---|---|--:|---|---|"
+            );
+            for (file, r) in &gated {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} |",
+                    cell(file),
+                    cell(&r.quantity),
+                    opt_stat(r.max),
+                    r.gate.as_ref().map_or("—".into(), |g| cell(&g.tolerance)),
+                    result(r),
+                );
+            }
+            md.push('\n');
+        }
         let _ = writeln!(
             md,
             "## Files\n\n| file | A | B | compared |\n|---|---|---|---|"
@@ -117,24 +136,6 @@ impl Agreement {
             );
         }
         md.push('\n');
-
-        if !self.provenance.is_empty() || !self.provenance_notes.is_empty() {
-            let _ = writeln!(md, "## Provenance (run.json)\n");
-            if !self.provenance.is_empty() {
-                let _ = writeln!(md, "| field | A | B |\n|---|---|---|");
-                for p in &self.provenance {
-                    let v = |x: &Option<String>| x.as_deref().map_or("—".into(), cell);
-                    let _ = writeln!(md, "| {} | {} | {} |", cell(&p.key), v(&p.a), v(&p.b));
-                }
-                md.push('\n');
-            }
-            for n in &self.provenance_notes {
-                let _ = writeln!(md, "- {}", cell(n));
-            }
-            if !self.provenance_notes.is_empty() {
-                md.push('\n');
-            }
-        }
 
         for s in &self.sections {
             let _ = writeln!(md, "## {}\n", s.title);
@@ -175,6 +176,24 @@ impl Agreement {
                 md.push('\n');
             }
         }
+        if !self.provenance.is_empty() || !self.provenance_notes.is_empty() {
+            let _ = writeln!(md, "## Provenance (run.json)\n");
+            if !self.provenance.is_empty() {
+                let _ = writeln!(md, "| field | A | B |\n|---|---|---|");
+                for p in &self.provenance {
+                    let v = |x: &Option<String>| x.as_deref().map_or("—".into(), cell);
+                    let _ = writeln!(md, "| {} | {} | {} |", cell(&p.key), v(&p.a), v(&p.b));
+                }
+                md.push('\n');
+            }
+            for n in &self.provenance_notes {
+                let _ = writeln!(md, "- {}", cell(n));
+            }
+            if !self.provenance_notes.is_empty() {
+                md.push('\n');
+            }
+        }
+
         md
     }
 }

@@ -120,8 +120,16 @@ fn show(p: Option<Point>, get: fn(&Point) -> f64) -> String {
     p.map_or("—".into(), |p| number(get(&p)))
 }
 
-pub(crate) fn compare(a: &WrcTable, b: &WrcTable, tol: Option<&Tolerances>) -> Section {
-    let (ca, cb) = (curve(a), curve(b));
+/// The strain section; `b_own` is `b`'s own table when `b` was resampled onto `a`'s steps
+/// (peaks, final strains and shapes are those of the curves as they were computed; distances
+/// are on `a`'s steps).
+pub(crate) fn compare(
+    a: &WrcTable,
+    b: &WrcTable,
+    b_own: &WrcTable,
+    tol: Option<&Tolerances>,
+) -> Section {
+    let (ca, cb) = (curve(a), curve(b_own));
     let limits = tol.map(Tolerances::strain).unwrap_or_default();
     let m = match_rows(&a.rows, &b.rows);
     let mut s = Section::new(format!("{WRC_FILE}: {STRAIN_COLUMN}"));

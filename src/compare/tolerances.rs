@@ -124,6 +124,34 @@ impl Tolerances {
         Ok(tol)
     }
 
+    /// The gate `compare` applies when no tolerances file is given, by the profile of A (its
+    /// run.json's `profile`): for `yade`, the defaults of a reference case
+    /// (`yade-scripts/tolerances.toml`: identical sets and states, values to 1e-12); otherwise
+    /// identical pore and throat sets only.
+    pub fn default_for(profile: Option<&str>) -> Tolerances {
+        const YADE: &str = include_str!("../../yade-scripts/tolerances.toml");
+        let (mut tol, what) = match profile {
+            Some("yade") => (
+                Tolerances::from_toml(YADE, Path::new("yade-scripts/tolerances.toml"))
+                    .expect("the built-in tolerances parse"),
+                "built-in, yade profile (yade-scripts/tolerances.toml)",
+            ),
+            _ => (
+                Tolerances {
+                    network: Some(NetworkTolerances {
+                        pores_identical: Some(true),
+                        throats_identical: Some(true),
+                        ..Default::default()
+                    }),
+                    ..Default::default()
+                },
+                "built-in: identical pore and throat sets",
+            ),
+        };
+        tol.source = Some(PathBuf::from(what));
+        tol
+    }
+
     /// Parses `text`; `file` only names the source in errors.
     pub fn from_toml(text: &str, file: &Path) -> Result<Tolerances, CompareError> {
         let tol: Tolerances = toml::from_str(text).map_err(|e| CompareError::Tolerances {
