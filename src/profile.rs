@@ -104,11 +104,14 @@ pub enum SolidVolumeMethod {
 }
 
 /// Every network switch; a profile is a set of defaults for these.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NetworkOptions {
     pub body_radius: BodyRadiusMethod,
     pub msp_solver: MspSolver,
+    /// The MS-P root's relative tolerance: `yade-bisection` stops at a bracket of this·r_max,
+    /// `converged` at this·r (never below 4ε); `None`: the solver's own (1e-6 and 4ε).
+    pub msp_tolerance: Option<f64>,
     pub wall_throats: WallThroatMethod,
     pub wall_volume_constants: WallVolumeConstants,
     pub solid_volume: SolidVolumeMethod,
@@ -120,6 +123,7 @@ impl NetworkOptions {
             Profile::Yade => NetworkOptions {
                 body_radius: BodyRadiusMethod::YadeScan,
                 msp_solver: MspSolver::YadeBisection,
+                msp_tolerance: None,
                 wall_throats: WallThroatMethod::InscribedHugeSpheres,
                 wall_volume_constants: WallVolumeConstants::YadeLiteral,
                 solid_volume: SolidVolumeMethod::YadeFarCentres,
@@ -127,6 +131,7 @@ impl NetworkOptions {
             Profile::Exact => NetworkOptions {
                 body_radius: BodyRadiusMethod::Exact,
                 msp_solver: MspSolver::Converged,
+                msp_tolerance: None,
                 wall_throats: WallThroatMethod::MspPlanes,
                 wall_volume_constants: WallVolumeConstants::Exact,
                 solid_volume: SolidVolumeMethod::WallPlanes,

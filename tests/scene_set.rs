@@ -167,3 +167,36 @@ fn partly_given_nested_tables_take_the_protocol_defaults() {
     .unwrap_err();
     assert!(e.to_string().contains("dampingg"), "{e}");
 }
+
+#[test]
+fn msp_tolerance_trades_root_accuracy_for_time() {
+    use twophase::network::{build_network, ReservoirFaces};
+    use twophase::packing::read_packing;
+    use twophase::profile::Profile;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (p, _) = read_packing(&root.join("reference-data/loose30/packing.txt")).unwrap();
+    for profile in [Profile::Yade, Profile::Exact] {
+        let base = profile.options().network;
+        let radii = |tol: Option<f64>| {
+            let o = twophase::profile::NetworkOptions {
+                msp_tolerance: tol,
+                ..base
+            };
+            build_network(&p, None, &o, ReservoirFaces::default(), false)
+                .unwrap()
+                .throat_entry_radius
+        };
+        let own = radii(None);
+        for tol in [1e-2, 1e-4] {
+            let loose = radii(Some(tol));
+            let worst = own
+                .iter()
+                .zip(&loose)
+                .map(|(a, b)| ((a - b) / a).abs())
+                .fold(0.0, f64::max);
+            assert!(worst > 0.0, "{profile:?} {tol}: the tolerance is used");
+            // a bracket of tol·r_max (yade) or tol·r (exact) around the root; r_max / r ≤ ~3 here
+            assert!(worst <= 3.0 * tol, "{profile:?} {tol}: {worst}");
+        }
+    }
+}

@@ -2,7 +2,7 @@
 //! that both sides ran the same pc schedule) and `pore_states.csv` (per-pore drained and trapped
 //! steps, matched by sorted vertex ids).
 
-use super::agreement::{Gate, Note, Section};
+use super::agreement::{Gate, Note, Row, Section, Worst};
 use super::error::CompareError;
 use super::format::{number, percent};
 use super::matching::{match_rows, Indexed, Key, Keyed};
@@ -231,6 +231,21 @@ pub(crate) fn compare_wrc(a: &WrcTable, b: &WrcTable, tol: Option<&Tolerances>) 
     }
     s.rows.push(c.row);
     s.notes.extend(c.notes);
+
+    // The residual saturation: the last step both sides have.
+    let last = m.pairs.iter().max_by_key(|&&(i, _)| ta.rows[i].step);
+    let mut row = Row::new("final sw");
+    if let Some(&(i, j)) = last {
+        let (ra, rb) = (&ta.rows[i], &tb.rows[j]);
+        row.matched = 1;
+        row.max = Some(absolute_difference(ra.sw, rb.sw).0);
+        row.worst = Some(Worst {
+            key: format!("step {}", ra.step),
+            a: number(ra.sw),
+            b: number(rb.sw),
+        });
+    }
+    s.rows.push(row);
 
     let c = float_column("pc_norm", ta, tb, &m, relative_difference, |r| r.pc_norm);
     s.rows.push(c.row);

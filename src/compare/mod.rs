@@ -165,6 +165,7 @@ pub fn compare_dirs_with(
         sections.push(throats::compare(&ta, &tb, tolerances));
     }
     let mut schedules = None;
+    let mut provenance_extra = Vec::new();
     if both(drainage::WRC_FILE) {
         let (wa, wb) = read_both(a, b, drainage::WRC_FILE, drainage::read_wrc)?;
         for req in requirements.iter().filter(|r| r.column.is_some()) {
@@ -215,13 +216,17 @@ pub fn compare_dirs_with(
         }
         sections.push(section);
     }
-    if both(forces::FILE) {
+    if both(forces::FILE) && schedules.is_some() {
+        provenance_extra
+            .push("forces.csv not compared: its steps are of different pc schedules".to_string());
+    } else if both(forces::FILE) {
         let (fa, fb) = read_both(a, b, forces::FILE, forces::read)?;
         sections.push(forces::compare(&fa, &fb, tolerances));
     }
     let run = |dir: &Path| Some(dir.join(provenance::FILE)).filter(|p| p.is_file());
     let (ra, rb) = (run(a), run(b));
     let (provenance, mut provenance_notes) = provenance::compare(ra.as_deref(), rb.as_deref());
+    provenance_notes.extend(provenance_extra);
     not_applicable.dedup();
     if !not_applicable.is_empty() {
         provenance_notes.push(format!(

@@ -189,6 +189,7 @@ pub(crate) fn decide(
     r_min: f64,
     gap: bool,
     r_max: f64,
+    root_tolerance: f64,
 ) -> (f64, MspBranch) {
     let f_min = delta_force(r_min);
     let f_max = delta_force(r_max);
@@ -198,17 +199,29 @@ pub(crate) fn decide(
         (if gap { r_min } else { 0.0 }, MspBranch::Gap)
     } else {
         (
-            brent(&delta_force, r_min, f_min, r_max, f_max),
+            brent(&delta_force, r_min, f_min, r_max, f_max, root_tolerance),
             MspBranch::Bisect,
         )
     }
 }
 
+/// The converged solver's bracket, relative: 4ε (≈ 9e-16).
+pub const CONVERGED_ROOT_TOLERANCE: f64 = 4.0 * f64::EPSILON;
+
 /// Brent's zero finder (Brent 1973, `zero`) on [a, b] with f(a)·f(b) ≤ 0: inverse quadratic
 /// interpolation and secant steps, safeguarded by bisection. It stops when f is exactly 0 or
-/// the bracket is below 4ε|b| (≈ 9e-16 relative), and returns the end with the smaller |f|.
-/// At most 200 evaluations (reached only if f is NaN somewhere).
-pub(crate) fn brent(f: &impl Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64) -> f64 {
+/// the bracket is below `root_tolerance`·|b| (at least [`CONVERGED_ROOT_TOLERANCE`]), and
+/// returns the end with the smaller |f|. At most 200 evaluations (reached only if f is NaN
+/// somewhere).
+pub(crate) fn brent(
+    f: &impl Fn(f64) -> f64,
+    a: f64,
+    fa: f64,
+    b: f64,
+    fb: f64,
+    root_tolerance: f64,
+) -> f64 {
+    let half = 0.5 * root_tolerance.max(CONVERGED_ROOT_TOLERANCE);
     let (mut a, mut fa, mut b, mut fb) = (a, fa, b, fb);
     if fa == 0.0 {
         return a;
@@ -234,7 +247,7 @@ pub(crate) fn brent(f: &impl Fn(f64) -> f64, a: f64, fa: f64, b: f64, fb: f64) -
             fb = fc;
             fc = fa;
         }
-        let tol = 2.0 * f64::EPSILON * b.abs();
+        let tol = half * b.abs();
         let m = 0.5 * (c - b);
         if m.abs() <= tol || fb == 0.0 {
             return b;
@@ -298,7 +311,22 @@ pub(crate) fn residual(delta_force: f64, perimeter: f64, r: f64) -> f64 {
 ///
 /// See `msp_three_spheres` (below, in this file) for the formulation, bracket and extremes.
 pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> ExactMsp {
-    msp_three_spheres(pa, ra, pb, rb, pc, rc)
+    msp_three_spheres(pa, ra, pb, rb, pc, rc, CONVERGED_ROOT_TOLERANCE)
+}
+
+/// [`msp_exact`] with the root bracketed to `root_tolerance` relative instead (a looser root
+/// for a measured trade of accuracy against time; never tighter than 4ε).
+#[allow(clippy::too_many_arguments)]
+pub fn msp_exact_to(
+    pa: &Vec3,
+    ra: f64,
+    pb: &Vec3,
+    rb: f64,
+    pc: &Vec3,
+    rc: f64,
+    root_tolerance: f64,
+) -> ExactMsp {
+    msp_three_spheres(pa, ra, pb, rb, pc, rc, root_tolerance)
 }
 
 /// MS-P between three spheres, converged (the exact profile's `msp_exact`).
@@ -336,6 +364,7 @@ pub fn msp_exact(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> 
 /// force balance means nothing and the answer is only finite (exactly collinear: `Gap`, the
 /// largest half-gap, as Yade; 1e-9 off the line: `Rmax`, a far tangent circle); coincident
 /// centres and zero radii give finite radii. No NaN and no panic for finite input.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn msp_three_spheres(
     pa: &Vec3,
     ra: f64,
@@ -343,6 +372,7 @@ pub(crate) fn msp_three_spheres(
     rb: f64,
     pc: &Vec3,
     rc: f64,
+    root_tolerance: f64,
 ) -> ExactMsp {
     let tri = accurate_triangle(pa, ra, pb, rb, pc, rc);
     let vertices = [
@@ -376,7 +406,7 @@ pub(crate) fn msp_three_spheres(
         (NO_GAP_FLOOR * r_max, false)
     };
     let f = |r: f64| triangle_delta_force(&tri, r);
-    let (radius, branch) = decide(f, r_min, gap, r_max);
+    let (radius, branch) = decide(f, r_min, gap, r_max, root_tolerance);
     ExactMsp {
         radius,
         branch,
@@ -407,7 +437,7 @@ mod tests {
     #[test]
     fn brent_converges_on_a_polynomial() {
         let f = |x: f64| (x - 0.3) * (x * x + 1.0);
-        let x = brent(&f, 0.0, f(0.0), 1.0, f(1.0));
+        let x = brent(&f, 0.0, f(0.0), 1.0, f(1.0), CONVERGED_ROOT_TOLERANCE);
         assert!((x - 0.3).abs() <= 2e-16, "{x}");
     }
 
@@ -459,7 +489,7 @@ mod tests {
             (1.95, 0.0716532035860042, 0.071653241492817222696),
         ] {
             let [a, b, c] = equilateral(s);
-            let m = msp_three_spheres(&a, 1.0, &b, 1.0, &c, 1.0);
+            let m = msp_exact(&a, 1.0, &b, 1.0, &c, 1.0);
             assert_eq!(m.branch, MspBranch::Bisect);
             assert_relative_eq!(m.radius, yade, max_relative = 1e-6);
             assert_relative_eq!(m.radius, converged, max_relative = 4e-15);
@@ -510,7 +540,7 @@ mod tests {
     #[test]
     fn reference_throats_to_the_last_digits() {
         for (name, p, r, expected, tol) in reference_throats() {
-            let m = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            let m = msp_exact(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
             assert_eq!(m.branch, MspBranch::Bisect, "{name}");
             assert_relative_eq!(m.radius, expected, max_relative = tol);
             let y = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
@@ -518,7 +548,7 @@ mod tests {
             assert_relative_eq!(m.radius, y.radius, max_relative = 2e-6);
         }
         // Near-touching tends to touching: the root moves by ~ the gap.
-        let touching = msp_three_spheres(
+        let touching = msp_exact(
             &equilateral(2.0)[0],
             1.0,
             &equilateral(2.0)[1],
@@ -567,15 +597,15 @@ mod tests {
     #[test]
     fn permutation_and_scale_invariant() {
         for (name, p, r, _, tol) in reference_throats() {
-            let m0 = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            let m0 = msp_exact(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
             for q in PERMUTATIONS {
-                let m = msp_three_spheres(&p[q[0]], r[q[0]], &p[q[1]], r[q[1]], &p[q[2]], r[q[2]]);
+                let m = msp_exact(&p[q[0]], r[q[0]], &p[q[1]], r[q[1]], &p[q[2]], r[q[2]]);
                 assert_eq!(m.branch, m0.branch, "{name}");
                 assert_relative_eq!(m.radius, m0.radius, max_relative = tol.max(1e-14));
             }
             for s in [1e-6, 2.5e-3, 10.0, 1e3] {
                 let ps: Vec<Vec3> = p.iter().map(|x| [x[0] * s, x[1] * s, x[2] * s]).collect();
-                let m = msp_three_spheres(&ps[0], r[0] * s, &ps[1], r[1] * s, &ps[2], r[2] * s);
+                let m = msp_exact(&ps[0], r[0] * s, &ps[1], r[1] * s, &ps[2], r[2] * s);
                 assert_eq!(m.branch, m0.branch, "{name} × {s}");
                 assert_relative_eq!(m.radius / s, m0.radius, max_relative = 1e-12);
             }
@@ -586,7 +616,7 @@ mod tests {
     fn extremes_are_finite_and_documented() {
         // A pair with a wide gap: Yade's Gap branch, the half-gap (docs/yade-2pfv.md §4.2: 0.15).
         let [a, _, c] = equilateral(2.0);
-        let m = msp_three_spheres(&a, 1.0, &[2.3, 0.0, 0.0], 1.0, &c, 1.0);
+        let m = msp_exact(&a, 1.0, &[2.3, 0.0, 0.0], 1.0, &c, 1.0);
         assert_eq!(m.branch, MspBranch::Gap);
         assert_relative_eq!(m.radius, 0.15, max_relative = 1e-14);
         // Collinear centres, a small sphere between two unit ones (gaps 0.2 to each): the
@@ -596,7 +626,7 @@ mod tests {
         // the small sphere covers), and the tree answers Gap, 0.5 (as Yade). At 1e-9 off the
         // line a far tangent circle exists and the tree answers Rmax with it.
         for (y, branch) in [(0.0, MspBranch::Gap), (1e-9, MspBranch::Rmax)] {
-            let m = msp_three_spheres(
+            let m = msp_exact(
                 &[0.0, 0.0, 0.0],
                 1.0,
                 &[3.0, 0.0, 0.0],
@@ -620,7 +650,7 @@ mod tests {
             assert!(yade.radius.is_finite());
         }
         // A nearly flat triangle of unit spheres with gaps: an ordinary root.
-        let m = msp_three_spheres(
+        let m = msp_exact(
             &[0.0, 0.0, 0.0],
             1.0,
             &[2.05, 0.0, 0.0],
@@ -631,7 +661,7 @@ mod tests {
         assert!(m.radius.is_finite() && m.radius > 0.0, "{m:?}");
         // Spheres covering the whole triangle: closed throat.
         let [a, b, c] = equilateral(1.2);
-        let m = msp_three_spheres(&a, 1.0, &b, 1.0, &c, 1.0);
+        let m = msp_exact(&a, 1.0, &b, 1.0, &c, 1.0);
         assert_eq!((m.radius, m.branch), (0.0, MspBranch::Rmax));
         assert_eq!(m.residual, f64::INFINITY);
         // Coincident centres and zero radii: finite.
@@ -646,7 +676,7 @@ mod tests {
                 [0.3, 0.2, 0.3],
             ),
         ] {
-            let m = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            let m = msp_exact(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
             assert!(
                 m.radius.is_finite() && m.radius >= 0.0,
                 "{p:?} {r:?}: {m:?}"
@@ -673,7 +703,7 @@ mod tests {
             let (y, z) = (rng.range(0.1, 1.0), rng.range(-1.0, 1.0));
             let w = (ac * ac - cx * cx).sqrt() / (y * y + z * z).sqrt();
             let p = [[0.0, 0.0, 0.0], [ab, 0.0, 0.0], [cx, y * w, z * w]];
-            let m = msp_three_spheres(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
+            let m = msp_exact(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
             let y = msp_yade(&p[0], r[0], &p[1], r[1], &p[2], r[2]);
             assert!(m.radius.is_finite() && m.radius >= 0.0);
             let r_max = crate::geometry::inscribed_circle::inscribed_radius_for_msp(
@@ -725,7 +755,7 @@ mod tests {
             r in proptest::collection::vec(0.0f64..1.5, 3),
         ) {
             let p = |i: usize| [c[3 * i], c[3 * i + 1], c[3 * i + 2]];
-            let m = msp_three_spheres(&p(0), r[0], &p(1), r[1], &p(2), r[2]);
+            let m = msp_exact(&p(0), r[0], &p(1), r[1], &p(2), r[2]);
             proptest::prop_assert!(m.radius.is_finite() && m.radius >= 0.0, "{:?}", m);
             proptest::prop_assert!(m.residual >= 0.0, "{:?}", m);
         }

@@ -69,7 +69,7 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use super::exact_msp::{
     decide, facet_inscribed_radius, half_gap, msp_three_spheres, residual, stable_angle, ExactMsp,
-    NO_GAP_FLOOR,
+    CONVERGED_ROOT_TOLERANCE, NO_GAP_FLOOR,
 };
 use super::inscribed_circle::inscribed_radius_yade;
 use super::msp::MspBranch;
@@ -213,13 +213,14 @@ fn solve(
     perimeter_and_area: impl Fn(f64) -> (f64, f64),
     gap: f64,
     r_max: f64,
+    root_tolerance: f64,
 ) -> ExactMsp {
     let (r_min, has_gap) = if gap > 0.0 {
         (gap, true)
     } else {
         (NO_GAP_FLOOR * r_max, false)
     };
-    let (radius, branch) = decide(&delta_force, r_min, has_gap, r_max);
+    let (radius, branch) = decide(&delta_force, r_min, has_gap, r_max, root_tolerance);
     ExactMsp {
         radius,
         branch,
@@ -234,11 +235,16 @@ fn solve(
 /// vertices (only ever towards an infinite cell, never a throat) gives radius 0 ("never
 /// invaded", as Yade's hull facets), branch `Rmax`, residual ∞.
 pub fn msp_wall_facet(v: &[CellVertex; 3]) -> ExactMsp {
-    msp_with_walls(v)
+    msp_with_walls(v, CONVERGED_ROOT_TOLERANCE)
+}
+
+/// [`msp_wall_facet`] with the root bracketed to `root_tolerance` relative.
+pub fn msp_wall_facet_to(v: &[CellVertex; 3], root_tolerance: f64) -> ExactMsp {
+    msp_with_walls(v, root_tolerance)
 }
 
 /// MS-P of a facet with wall vertices, the walls as planes (see the module documentation).
-pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
+pub(crate) fn msp_with_walls(v: &[CellVertex; 3], root_tolerance: f64) -> ExactMsp {
     let mut spheres = Vec::with_capacity(3);
     let mut walls = Vec::with_capacity(3);
     for x in v {
@@ -248,7 +254,9 @@ pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
         }
     }
     match (spheres.as_slice(), walls.as_slice()) {
-        ([(pa, ra), (pb, rb), (pc, rc)], []) => msp_three_spheres(pa, *ra, pb, *rb, pc, *rc),
+        ([(pa, ra), (pb, rb), (pc, rc)], []) => {
+            msp_three_spheres(pa, *ra, pb, *rb, pc, *rc, root_tolerance)
+        }
         ([(pa, ra), (pb, rb)], [w]) => {
             let n = w.normal();
             let ab = sub(pb, pa);
@@ -267,6 +275,7 @@ pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
                 |r| s.perimeter_and_area(r),
                 s.largest_half_gap(),
                 r_max,
+                root_tolerance,
             )
         }
         ([(pa, ra)], [wp, wq]) => {
@@ -294,6 +303,7 @@ pub(crate) fn msp_with_walls(v: &[CellVertex; 3]) -> ExactMsp {
                 |r| s.perimeter_and_area(r),
                 s.largest_half_gap(),
                 r_max,
+                root_tolerance,
             )
         }
         _ => CLOSED,
@@ -355,7 +365,7 @@ mod tests {
     #[test]
     fn reference_facets_to_the_last_digits() {
         for (name, f, expected) in reference_facets() {
-            let m = msp_with_walls(&f);
+            let m = msp_wall_facet(&f);
             assert_eq!(m.branch, MspBranch::Bisect, "{name}");
             assert_relative_eq!(m.radius, expected, max_relative = 4e-15);
             assert!(m.residual < 1e-15, "{name}: {m:?}");
@@ -369,7 +379,7 @@ mod tests {
         // (×1.44e-3 here, measured from 1e2 to 1e5; above 1e6 the three-sphere evaluation
         // loses the digits to cancellation between R² sectors and the triangle).
         let (a, ra, b, rb) = ([0.5, 0.6, 0.5], 0.5, [1.55, 0.62, 0.65], 0.55);
-        let plane = msp_with_walls(&[sphere(a, ra), wall(2, 1.0, 0.0), sphere(b, rb)]).radius;
+        let plane = msp_wall_facet(&[sphere(a, ra), wall(2, 1.0, 0.0), sphere(b, rb)]).radius;
         let diff = |big: f64| {
             let c = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), -big];
             msp_exact(&a, ra, &b, rb, &c, big).radius - plane
@@ -493,15 +503,15 @@ mod tests {
     #[test]
     fn invariant_under_vertex_order_mirror_and_scale() {
         for (name, f, _) in reference_facets() {
-            let m0 = msp_with_walls(&f);
+            let m0 = msp_wall_facet(&f);
             for q in [[0, 2, 1], [1, 0, 2], [2, 1, 0], [1, 2, 0]] {
-                let m = msp_with_walls(&[f[q[0]], f[q[1]], f[q[2]]]);
+                let m = msp_wall_facet(&[f[q[0]], f[q[1]], f[q[2]]]);
                 assert_relative_eq!(m.radius, m0.radius, max_relative = 1e-14);
             }
             for s in [1e-6, 3e-2, 1e3] {
                 let g = [scaled(&f[0], s), scaled(&f[1], s), scaled(&f[2], s)];
                 assert_relative_eq!(
-                    msp_with_walls(&g).radius / s,
+                    msp_wall_facet(&g).radius / s,
                     m0.radius,
                     max_relative = 1e-12
                 );
@@ -515,7 +525,7 @@ mod tests {
                 w => w,
             };
             let g = [mirror(&f[0]), mirror(&f[1]), mirror(&f[2])];
-            assert_relative_eq!(msp_with_walls(&g).radius, m0.radius, max_relative = 1e-14);
+            assert_relative_eq!(msp_wall_facet(&g).radius, m0.radius, max_relative = 1e-14);
             let _ = name;
         }
     }
@@ -529,12 +539,12 @@ mod tests {
             sphere([1.0, 3f64.sqrt(), 0.0], 1.0),
         ];
         assert_eq!(
-            msp_with_walls(&f),
+            msp_wall_facet(&f),
             msp_exact(&f[0].point(), 1.0, &f[1].point(), 1.0, &f[2].point(), 1.0)
         );
         // Three walls, and two spheres on one wall normal: closed.
         assert_eq!(
-            msp_with_walls(&[wall(0, 1.0, 0.0), wall(1, 1.0, 0.0), wall(2, 1.0, 0.0)]),
+            msp_wall_facet(&[wall(0, 1.0, 0.0), wall(1, 1.0, 0.0), wall(2, 1.0, 0.0)]),
             CLOSED
         );
         let f = [
@@ -542,14 +552,14 @@ mod tests {
             sphere([0.5, 0.5, 1.6], 0.5),
             wall(2, 1.0, 0.0),
         ];
-        assert_eq!(msp_with_walls(&f), CLOSED);
+        assert_eq!(msp_wall_facet(&f), CLOSED);
         // Opposite walls: Yade's |inscribed radius| with the huge spheres, finite.
         let f = [
             wall_far(0, 1.0, 0.0, [1.0; 3], 1e5),
             sphere([0.7, 1.0, 1.0], 0.5),
             wall_far(0, -1.0, 2.0, [1.0; 3], 1e5),
         ];
-        let m = msp_with_walls(&f);
+        let m = msp_wall_facet(&f);
         assert!(m.radius.is_finite() && m.branch == MspBranch::Rmax, "{m:?}");
         // A sphere far from the wall: the sphere–wall gap is the largest, NW passes it.
         let f = [
@@ -557,7 +567,7 @@ mod tests {
             sphere([1.5, 0.5, 3.0], 0.5),
             wall(2, 1.0, 0.0),
         ];
-        let m = msp_with_walls(&f);
+        let m = msp_wall_facet(&f);
         assert_eq!(m.branch, MspBranch::Gap);
         assert_relative_eq!(m.radius, 1.25, max_relative = 1e-15);
     }
@@ -599,7 +609,7 @@ mod tests {
                     wall_far(1, 1.0, 0.0, mid, far),
                 ]
             };
-            let m = msp_with_walls(&facet);
+            let m = msp_wall_facet(&facet);
             assert!(m.radius.is_finite() && m.radius > 0.0, "{facet:?}: {m:?}");
             let p: Vec<Vec3> = facet.iter().map(|v| v.point()).collect();
             let q: Vec<f64> = facet.iter().map(|v| v.radius()).collect();
@@ -636,7 +646,7 @@ mod tests {
             } else {
                 [sphere([c[0], c[1], c[2]], r[0]), wall(axes[0], 1.0, 0.0), sphere([c[3], c[4], c[5]], r[1])]
             };
-            let m = msp_with_walls(&f);
+            let m = msp_wall_facet(&f);
             proptest::prop_assert!(m.radius.is_finite() && m.radius >= 0.0, "{:?}", m);
             proptest::prop_assert!(m.residual >= 0.0);
         }

@@ -154,15 +154,43 @@ impl MspTriangle {
 /// This gives Yade's result to the bit whenever ΔF changes sign once on the bracket (checked
 /// on every Brent iterate; otherwise the plain bisection runs), at a third of the cost.
 pub fn msp_yade(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Msp {
-    msp_yade_with(pa, ra, pb, rb, pc, rc, true)
+    msp_yade_with(pa, ra, pb, rb, pc, rc, true, YADE_ROOT_TOLERANCE)
+}
+
+/// Yade's bisection stops at |b − a| ≤ this·r_max.
+pub const YADE_ROOT_TOLERANCE: f64 = 1.0e-6;
+
+/// [`msp_yade`] with the bisection stopped at |b − a| ≤ `root_tolerance`·r_max instead of
+/// Yade's 1e-6 (for a measured trade of accuracy against time).
+#[allow(clippy::too_many_arguments)]
+pub fn msp_yade_to(
+    pa: &Vec3,
+    ra: f64,
+    pb: &Vec3,
+    rb: f64,
+    pc: &Vec3,
+    rc: f64,
+    root_tolerance: f64,
+) -> Msp {
+    msp_yade_with(pa, ra, pb, rb, pc, rc, true, root_tolerance)
 }
 
 /// [`msp_yade`] with Yade's plain bisection (every midpoint evaluated), for tests.
 pub fn msp_yade_plain(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64) -> Msp {
-    msp_yade_with(pa, ra, pb, rb, pc, rc, false)
+    msp_yade_with(pa, ra, pb, rb, pc, rc, false, YADE_ROOT_TOLERANCE)
 }
 
-fn msp_yade_with(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64, replay: bool) -> Msp {
+#[allow(clippy::too_many_arguments)]
+fn msp_yade_with(
+    pa: &Vec3,
+    ra: f64,
+    pb: &Vec3,
+    rb: f64,
+    pc: &Vec3,
+    rc: f64,
+    replay: bool,
+    root_tolerance: f64,
+) -> Msp {
     let t = MspTriangle::new(pa, ra, pb, rb, pc, rc);
     let r_min = t.r_min();
     let r_max = inscribed_radius_for_msp(pa, ra, pb, rb, pc, rc);
@@ -173,7 +201,7 @@ fn msp_yade_with(pa: &Vec3, ra: f64, pb: &Vec3, rb: f64, pc: &Vec3, rc: f64, rep
     } else if f_min > 0.0 {
         (r_min, MspBranch::Gap)
     } else {
-        let tol = r_max * 1.0e-6;
+        let tol = r_max * root_tolerance;
         let replayed = if replay && f_min < 0.0 && f_max > 0.0 {
             single_root(&t, r_min, f_min, r_max, f_max)
                 .map(|rho| replay_bisection(&t, r_min, f_min, r_max, tol, rho))

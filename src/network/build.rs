@@ -3,9 +3,11 @@
 use super::{NetworkTimings, PoreNetwork, ReservoirFaces, ThroatMethod, FACET_VERTICES};
 use crate::geometry::body_radius::body_radius_yade;
 use crate::geometry::cell_volume::{cell_volume, solid_volume_exact, solid_volume_yade};
-use crate::geometry::exact::{body_radius_exact, msp_exact, msp_wall_facet};
+use crate::geometry::exact::{
+    body_radius_exact, msp_exact_to, msp_wall_facet_to, CONVERGED_ROOT_TOLERANCE,
+};
 use crate::geometry::inscribed_circle::inscribed_radius_yade;
-use crate::geometry::msp::{msp_yade, MspBranch};
+use crate::geometry::msp::{msp_yade_to, MspBranch, YADE_ROOT_TOLERANCE};
 use crate::geometry::CellVertex;
 use crate::packing::{Aabb, Packing};
 use crate::profile::{
@@ -223,7 +225,8 @@ fn throat_radius(facet: &[CellVertex; 3], options: &NetworkOptions) -> (f64, Thr
                 (r, ThroatMethod::Inscribed, f64::NAN)
             }
             WallThroatMethod::MspPlanes => {
-                let m = msp_wall_facet(facet);
+                let tol = options.msp_tolerance.unwrap_or(CONVERGED_ROOT_TOLERANCE);
+                let m = msp_wall_facet_to(facet, tol);
                 (m.radius, ThroatMethod::MspPlane, m.residual)
             }
         }
@@ -233,11 +236,13 @@ fn throat_radius(facet: &[CellVertex; 3], options: &NetworkOptions) -> (f64, Thr
         let (ra, rb, rc) = (a.radius(), b.radius(), c.radius());
         let (radius, branch, residual) = match options.msp_solver {
             MspSolver::YadeBisection => {
-                let m = msp_yade(&pa, ra, &pb, rb, &pc, rc);
+                let tol = options.msp_tolerance.unwrap_or(YADE_ROOT_TOLERANCE);
+                let m = msp_yade_to(&pa, ra, &pb, rb, &pc, rc, tol);
                 (m.radius, m.branch, f64::NAN)
             }
             MspSolver::Converged => {
-                let m = msp_exact(&pa, ra, &pb, rb, &pc, rc);
+                let tol = options.msp_tolerance.unwrap_or(CONVERGED_ROOT_TOLERANCE);
+                let m = msp_exact_to(&pa, ra, &pb, rb, &pc, rc, tol);
                 (m.radius, m.branch, m.residual)
             }
         };

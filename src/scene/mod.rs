@@ -312,6 +312,8 @@ impl From<ScheduleSetting> for ScheduleSection {
 pub struct NetworkSection {
     pub body_radius: Option<BodyRadiusMethod>,
     pub msp_solver: Option<MspSolver>,
+    /// Relative tolerance of the MS-P root (the solver's own when absent).
+    pub msp_tolerance: Option<f64>,
     pub wall_throats: Option<WallThroatMethod>,
     pub wall_volume_constants: Option<WallVolumeConstants>,
     pub solid_volume: Option<SolidVolumeMethod>,
@@ -579,6 +581,14 @@ impl Scene {
         }
         ScheduleSetting::new(self.schedule.spec.clone(), self.schedule.length.clone())
             .map_err(|e| invalid("schedule", e))?;
+        if let Some(t) = self.network.msp_tolerance {
+            if !(t.is_finite() && t > 0.0 && t < 1.0) {
+                return Err(invalid(
+                    "network.msp_tolerance",
+                    format!("{t} must be a number in (0, 1)"),
+                ));
+            }
+        }
         if let Some(t) = self.drainage.tie_tolerance {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(invalid(
@@ -604,6 +614,7 @@ impl Scene {
         let net = &mut o.network;
         net.body_radius = n.body_radius.unwrap_or(net.body_radius);
         net.msp_solver = n.msp_solver.unwrap_or(net.msp_solver);
+        net.msp_tolerance = n.msp_tolerance.or(net.msp_tolerance);
         net.wall_throats = n.wall_throats.unwrap_or(net.wall_throats);
         net.wall_volume_constants = n.wall_volume_constants.unwrap_or(net.wall_volume_constants);
         net.solid_volume = n.solid_volume.unwrap_or(net.solid_volume);
