@@ -313,8 +313,8 @@ pub fn cundall_strack(
 /// [`cundall_strack`], written out in scalars (the split functions stay as the readable
 /// reference, and a test holds the two to round-off). Two rearrangements save operations and
 /// change only the round-off: the rotational relative velocity as `n × (r1 ω1 + r2 ω2)`, and
-/// the Coulomb limit from `(kn un)²` instead of `|Fn|²`. The DEM's two-lane kernel
-/// (`pairs.rs`) performs exactly these operations, and a test holds it to the same bits.
+/// the Coulomb limit from `(kn un)²` instead of `|Fn|²`. The DEM's four-lane kernel
+/// (`contact_lanes.rs`) performs exactly these operations, and a test holds it to the same bits.
 ///
 /// `new_phys` gives the physics of a contact created at this step.
 #[allow(clippy::too_many_arguments)]

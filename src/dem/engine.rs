@@ -15,10 +15,11 @@ use super::contact::{
     cundall_strack, wall_sphere_frictionless_step, wall_sphere_geometry, ContactState, Kinematics,
     WallPlane,
 };
+use super::contact_lanes::Bodies;
 use super::integrate::{integrate_range, Leapfrog, RunMaxima, Spheres};
 use super::material::{contact_physics, ContactPhysics, FrictMat};
 use super::neighbors::{carry_over, sphere_pairs};
-use super::pairs::{Bodies, SpherePairs};
+use super::pairs::SpherePairs;
 use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
 use crate::packing::{Aabb, Packing};
 use nalgebra::Vector3;

@@ -32,12 +32,14 @@
 //! [`Dem::wall_positions`], [`Dem::strain`], [`Dem::wall_stress`], [`Dem::positions`].
 
 pub mod contact;
+mod contact_lanes;
 mod engine;
 mod integrate;
 mod lanes;
 pub mod material;
 mod neighbors;
 mod pairs;
+mod parallel;
 pub mod params;
 
 pub use contact::{ContactForce, ContactState, Kinematics, ScGeom, WallPlane};
