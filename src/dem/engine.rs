@@ -19,6 +19,7 @@ use super::contact_lanes::Bodies;
 use super::integrate::{integrate_range, Leapfrog, RunMaxima, Spheres};
 use super::material::{contact_physics, ContactPhysics, FrictMat};
 use super::neighbors::{carry_over, sphere_pairs};
+use super::ordering::SphereOrder;
 use super::pairs::SpherePairs;
 use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
 use crate::packing::{Aabb, Packing};
@@ -123,9 +124,8 @@ pub struct Dem {
     /// Kinematic spheres (Yade's `blockedDOFs = 'xyzXYZ'`): they move with their velocity only.
     fixed: Vec<bool>,
     walls: [Wall; 6],
-    // internal sphere order (spatially coherent, for the caches): internal → external id and back
-    order: Vec<u32>,
-    index: Vec<u32>,
+    /// The internal sphere order (spatially coherent, for the caches) and the sphere ids.
+    order: SphereOrder,
     // sphere–sphere pairs in the Verlet list, sorted by (i, j), with their contacts
     pairs: SpherePairs,
     // sphere–wall pairs, sorted by (sphere, wall)
@@ -197,15 +197,10 @@ impl Dem {
                 "wall material needs young > 0".into(),
             ));
         }
-        // sort the spheres along a Morton curve of their centres, so that neighbours in space
-        // are neighbours in memory (the 40k-sphere step is ~5× faster than in file order)
-        let order = morton_order(&packing.centers);
-        let mut index = vec![0u32; n];
-        for (k, &e) in order.iter().enumerate() {
-            index[e as usize] = k as u32;
-        }
-        let radius: Vec<f64> = order.iter().map(|&e| packing.radii[e as usize]).collect();
-        let centers: Vec<V3> = order.iter().map(|&e| packing.centers[e as usize]).collect();
+        // the spheres in their internal (Morton) order
+        let order = SphereOrder::morton(&packing.centers);
+        let radius = order.to_internal(&packing.radii);
+        let centers = order.to_internal(&packing.centers);
         // utils.sphere: V = 4/3 π r³, m = ρ V, I = 2/5 m r²
         let mass: Vec<f64> = radius
             .iter()
@@ -262,7 +257,6 @@ impl Dem {
             fixed: vec![false; n],
             walls,
             order,
-            index,
             pairs: SpherePairs::default(),
             wall_keys: Vec::new(),
             wall_state: Vec::new(),
@@ -301,42 +295,33 @@ impl Dem {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
-    /// Internal index of sphere `id`.
-    #[inline]
-    fn internal(&self, id: usize) -> usize {
-        self.index[id] as usize
-    }
-    /// `values` (internal order) in sphere-id order.
-    fn external<T: Copy>(&self, values: &[T]) -> Vec<T> {
-        self.index.iter().map(|&k| values[k as usize]).collect()
-    }
     /// Sphere centres, by id.
     pub fn positions(&self) -> Vec<V3> {
-        self.external(&self.pos)
+        self.order.to_ids(&self.pos)
     }
     /// Centre of sphere `id`.
     pub fn position(&self, id: usize) -> V3 {
-        self.pos[self.internal(id)]
+        self.pos[self.order.internal(id)]
     }
     /// Sphere velocities, by id.
     pub fn velocities(&self) -> Vec<V3> {
-        self.external(&self.vel)
+        self.order.to_ids(&self.vel)
     }
     pub fn angular_velocities(&self) -> Vec<V3> {
-        self.external(&self.ang_vel)
+        self.order.to_ids(&self.ang_vel)
     }
     pub fn radii(&self) -> Vec<f64> {
-        self.external(&self.radius)
+        self.order.to_ids(&self.radius)
     }
     pub fn masses(&self) -> Vec<f64> {
-        self.external(&self.mass)
+        self.order.to_ids(&self.mass)
     }
     /// Total force on each sphere at the last step (contacts + permanent force), by id.
     pub fn forces(&self) -> Vec<V3> {
-        self.external(&self.force)
+        self.order.to_ids(&self.force)
     }
     pub fn torques(&self) -> Vec<V3> {
-        self.external(&self.torque)
+        self.order.to_ids(&self.torque)
     }
     pub fn walls(&self) -> &[Wall; 6] {
         &self.walls
@@ -430,7 +415,7 @@ impl Dem {
     /// body 1 (normal from `a` to `b`; shear force the one acting on `b`'s side as Yade's).
     pub fn sphere_contacts(&self) -> impl Iterator<Item = ((u32, u32), ContactState)> + '_ {
         self.pairs.contacts().map(|((i, j), c)| {
-            let (a, b) = (self.order[i as usize], self.order[j as usize]);
+            let (a, b) = (self.order.id(i as usize), self.order.id(j as usize));
             if a < b {
                 ((a, b), c)
             } else {
@@ -447,7 +432,7 @@ impl Dem {
             .iter()
             .zip(&self.wall_state)
             .filter(|(_, c)| c.active)
-            .map(|(&(i, k), c)| ((self.order[i as usize], k), *c))
+            .map(|(&(i, k), c)| ((self.order.id(i as usize), k), *c))
     }
 
     /// Yade's `unbalancedForce()`: mean over spheres of |F + m g| divided by the mean over
@@ -483,7 +468,7 @@ impl Dem {
     pub fn set_permanent_force(&mut self, id: usize, f: V3) {
         let n = self.len();
         if id < n {
-            let k = self.internal(id);
+            let k = self.order.internal(id);
             self.perm_force[k] = f;
             self.perm_any = true;
         } else {
@@ -492,7 +477,7 @@ impl Dem {
     }
     /// Permanent torque on sphere `id` (walls do not rotate).
     pub fn set_permanent_torque(&mut self, id: usize, t: V3) {
-        let k = self.internal(id);
+        let k = self.order.internal(id);
         self.perm_torque[k] = t;
         self.perm_any = true;
     }
@@ -550,12 +535,12 @@ impl Dem {
     /// Make sphere `id` kinematic (`true`: all degrees of freedom blocked, it moves with the
     /// velocity it is given and is left out of the unbalanced force and the time step) or free.
     pub fn set_sphere_fixed(&mut self, id: usize, fixed: bool) {
-        let k = self.internal(id);
+        let k = self.order.internal(id);
         self.fixed[k] = fixed;
     }
     /// Set a sphere's velocity and angular velocity (tests, imposed kinematics).
     pub fn set_sphere_velocity(&mut self, id: usize, vel: V3, ang_vel: V3) {
-        let k = self.internal(id);
+        let k = self.order.internal(id);
         self.vel[k] = vel;
         self.ang_vel[k] = ang_vel;
     }
@@ -1092,45 +1077,6 @@ impl WallScene<'_> {
             }
         }
     }
-}
-
-/// Sphere ids sorted along a Morton (Z-order) curve of their centres on a 1024³ grid over the
-/// centres' bounding box; ties keep the id order.
-fn morton_order(centers: &[V3]) -> Vec<u32> {
-    let mut lo = V3::repeat(f64::INFINITY);
-    let mut hi = V3::repeat(f64::NEG_INFINITY);
-    for c in centers {
-        lo = lo.inf(c);
-        hi = hi.sup(c);
-    }
-    let spread = |mut x: u64| {
-        // insert two zero bits between the 10 low bits of x
-        x &= 0x3ff;
-        x = (x | (x << 16)) & 0x030000ff;
-        x = (x | (x << 8)) & 0x0300f00f;
-        x = (x | (x << 4)) & 0x030c30c3;
-        (x | (x << 2)) & 0x09249249
-    };
-    let mut keys: Vec<(u64, u32)> = centers
-        .iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let mut code = 0u64;
-            for a in 0..3 {
-                let extent = hi[a] - lo[a];
-                let t = if extent > 0.0 {
-                    (c[a] - lo[a]) / extent
-                } else {
-                    0.0
-                };
-                let q = (t * 1023.0).round().clamp(0.0, 1023.0) as u64;
-                code |= spread(q) << a;
-            }
-            (code, i as u32)
-        })
-        .collect();
-    keys.sort_unstable();
-    keys.into_iter().map(|(_, i)| i).collect()
 }
 
 /// `x > 0` (false for NaN).

@@ -38,6 +38,7 @@ mod integrate;
 mod lanes;
 pub mod material;
 mod neighbors;
+mod ordering;
 mod pairs;
 mod parallel;
 pub mod params;
