@@ -17,11 +17,12 @@ use super::contact::{
 };
 use super::contact_lanes::Bodies;
 use super::integrate::{integrate_range, Leapfrog, RunMaxima, Spheres};
-use super::material::{contact_physics, ContactPhysics, FrictMat};
+use super::material::{contact_physics, FrictMat};
 use super::neighbors::{carry_over, sphere_pairs};
 use super::ordering::SphereOrder;
 use super::pairs::SpherePairs;
 use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
+use super::timestep::{Stiffness, TimeStep};
 use crate::packing::{Aabb, Packing};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -150,11 +151,7 @@ pub struct Dem {
     coord_scale: f64,
     needs_rebuild: bool,
     rebuilds: u64,
-    // time stepping
-    dt: f64,
-    default_dt: f64,
-    previous_dt: f64,
-    dt_computed_once: bool,
+    timestep: TimeStep,
     iter: u64,
     time: f64,
     compaction: Option<CompactionState>,
@@ -231,13 +228,7 @@ impl Dem {
                 previous_translation: 0.0,
             }
         });
-        // Shop::PWaveTimeStep: min r / sqrt(E/ρ), times the safety factor
-        let pwave = radius
-            .iter()
-            .map(|r| r / (sphere_material.young / sphere_material.density).sqrt())
-            .fold(f64::INFINITY, f64::min);
-        let default_dt = params.timestep_safety * pwave;
-        let dt = params.fixed_dt.unwrap_or(default_dt);
+        let timestep = TimeStep::new(&params, &radius, &sphere_material);
         let mut dem = Dem {
             params,
             control: WallControlParams::default(),
@@ -271,10 +262,7 @@ impl Dem {
             coord_scale: 0.0,
             needs_rebuild: true,
             rebuilds: 0,
-            dt,
-            default_dt,
-            previous_dt: f64::MAX,
-            dt_computed_once: false,
+            timestep,
             iter: 0,
             time: 0.0,
             compaction: None,
@@ -333,7 +321,7 @@ impl Dem {
         self.time
     }
     pub fn dt(&self) -> f64 {
-        self.dt
+        self.timestep.dt()
     }
     pub fn sphere_material(&self) -> &FrictMat {
         &self.sphere_material
@@ -666,7 +654,7 @@ impl Dem {
         let t1 = Instant::now();
         self.compute_forces();
         let t2 = Instant::now();
-        if self.params.fixed_dt.is_none() && self.timestep_due() {
+        if self.timestep.due(&self.params, self.iter) {
             self.update_timestep();
         }
         let t3 = Instant::now();
@@ -675,7 +663,7 @@ impl Dem {
         self.integrate();
         let t5 = Instant::now();
         self.iter += 1;
-        self.time += self.dt;
+        self.time += self.timestep.dt();
         self.times.neighbors += t1 - t0;
         self.times.forces += t2 - t1;
         self.times.timestep += t3 - t2;
@@ -730,7 +718,7 @@ impl Dem {
     /// on the walls summed in that order.
     #[inline(never)]
     fn compute_forces(&mut self) {
-        let dt = self.dt;
+        let dt = self.timestep.dt();
         let parallel = self.parallel();
         let bodies = Bodies::new(&self.pos, &self.radius, &self.vel, &self.ang_vel);
         let (force, torque) = (&mut self.force, &mut self.torque);
@@ -805,68 +793,23 @@ impl Dem {
 
     // ---------------------------------------------------------------- 3. time step
 
-    fn timestep_due(&self) -> bool {
-        !self.dt_computed_once
-            || self.iter.is_multiple_of(self.params.timestep_interval)
-            || self.iter < 2
-    }
-
-    /// `GlobalStiffnessTimeStepper`: per body the diagonal translational stiffness
-    /// `Σ (kn − ks) n_a² + ks` and rotational stiffness `Σ ks (1 − n_a²) r²` over its loaded
-    /// contacts; `dt = min_b 1.41044 · safety · sqrt(min(m / max_a K_a, min_a I / R_a))`, and the
-    /// step may grow by at most 5 % per update.
+    /// The global-stiffness time step ([`TimeStep::update`]) from the loaded contacts: the
+    /// sphere contacts in pair order (each for its two spheres), then the wall contacts.
     #[inline(never)]
     fn update_timestep(&mut self) {
-        let n = self.len();
-        let mut k_t = vec![V3::zeros(); n];
-        let mut k_r = vec![V3::zeros(); n];
-        let mut add = |b: usize, normal: &V3, phys: &ContactPhysics, r: f64| {
-            let nn = normal.component_mul(normal);
-            let diag = nn * (phys.kn - phys.ks) + V3::repeat(phys.ks);
-            let rdiag = V3::new(nn.y + nn.z, nn.x + nn.z, nn.x + nn.y) * phys.ks;
-            k_t[b] += diag;
-            k_r[b] += rdiag * (r * r);
-        };
+        let mut k = Stiffness::new(self.len());
         for (i, j, c) in self.pairs.loaded() {
             let normal = V3::from(c.normal);
-            add(i, &normal, &c.phys, self.radius[i]);
-            add(j, &normal, &c.phys, self.radius[j]);
+            k.add(i, &normal, &c.phys, self.radius[i]);
+            k.add(j, &normal, &c.phys, self.radius[j]);
         }
         for (&(i, _), c) in self.wall_keys.iter().zip(&self.wall_state) {
             if c.active && c.penetration > 0.0 {
-                add(i as usize, &c.normal, &c.phys, self.radius[i as usize]);
+                k.add(i as usize, &c.normal, &c.phys, self.radius[i as usize]);
             }
         }
-        let mut new_dt = f64::MAX;
-        let mut computed = false;
-        for b in 0..n {
-            if self.fixed[b] || k_t[b] == V3::zeros() {
-                continue;
-            }
-            let kmax = k_t[b].max();
-            let t2 = if kmax != 0.0 {
-                computed = true;
-                self.mass[b] / kmax
-            } else {
-                f64::MAX
-            };
-            let mut r2 = f64::MAX;
-            for &kr in k_r[b].iter() {
-                if kr != 0.0 {
-                    computed = true;
-                    r2 = r2.min(self.inertia[b] / kr);
-                }
-            }
-            let dt = 1.41044 * self.params.timestep_safety * t2.min(r2).sqrt();
-            new_dt = new_dt.min(dt);
-        }
-        if computed {
-            self.previous_dt = new_dt.min(self.params.max_dt).min(1.05 * self.previous_dt);
-            self.dt = self.previous_dt;
-            self.dt_computed_once = true;
-        } else if !self.dt_computed_once {
-            self.dt = self.default_dt;
-        }
+        let (mass, inertia, fixed) = (&self.mass, &self.inertia, &self.fixed);
+        self.timestep.update(&self.params, &k, mass, inertia, fixed);
     }
 
     // ---------------------------------------------------------------- 4. control
@@ -908,7 +851,7 @@ impl Dem {
             return;
         }
         let total = size[0] + size[1] + size[2];
-        let dt = self.dt;
+        let dt = self.timestep.dt();
         for k in 0..6 {
             let (axis, inward) = axis_sign(k);
             let w = &mut self.walls[k];
@@ -948,7 +891,7 @@ impl Dem {
     /// rotations with the angular velocity. Walls move with their velocity.
     #[inline(never)]
     fn integrate(&mut self) {
-        let dt = self.dt;
+        let dt = self.timestep.dt();
         let constants = Leapfrog {
             dt,
             damping: self.params.damping,

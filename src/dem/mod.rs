@@ -42,6 +42,7 @@ mod ordering;
 mod pairs;
 mod parallel;
 pub mod params;
+mod timestep;
 
 pub use contact::{ContactForce, ContactState, Kinematics, ScGeom, WallPlane};
 pub use engine::{Dem, DemError, EquilibriumReport, StageTimes, Wall, WallMode};
