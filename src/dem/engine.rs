@@ -1,4 +1,4 @@
-//! The DEM scene and its time step: spheres, six walls, contacts, and the order of work in one
+//! The DEM scene and its iterations: spheres, six walls, contacts, and the order of work in one
 //! iteration, which is Yade's engine order:
 //!
 //! 1. contact detection (rebuild the Verlet list when the skin may have closed),
@@ -10,23 +10,29 @@
 //! 5. leapfrog integration with Cundall damping (`NewtonIntegrator`), which first adds the
 //!    spheres' permanent forces to their sums (Yade adds them in step 2; nothing between reads
 //!    the spheres' forces, and the sums are the same).
+//!
+//! This module owns the scene's data (the spheres' arrays, in the internal order of
+//! [`ordering`](super::ordering)) and that order of work, and the Verlet bookkeeping that says
+//! when to rebuild the lists; each stage's logic is its own module's: the pairs and their
+//! contacts ([`pairs`](super::pairs), [`wall_contacts`](super::wall_contacts)), the time step
+//! ([`timestep`](super::timestep)), the walls and their control ([`walls`](super::walls)), the
+//! integrator ([`integrate`](super::integrate)).
 
-use super::contact::{
-    cundall_strack, wall_sphere_frictionless_step, wall_sphere_geometry, ContactState, Kinematics,
-    WallPlane,
-};
+use super::contact::ContactState;
 use super::contact_lanes::Bodies;
 use super::integrate::{integrate_range, Leapfrog, RunMaxima, Spheres};
-use super::material::{contact_physics, FrictMat};
-use super::neighbors::{carry_over, sphere_pairs};
+use super::material::FrictMat;
+use super::neighbors::sphere_pairs;
 use super::ordering::SphereOrder;
 use super::pairs::SpherePairs;
 use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
 use super::timestep::{Stiffness, TimeStep};
+use super::wall_contacts::{WallContacts, WallScene};
+use super::walls::{Wall, WallMode, Walls};
 use crate::packing::{Aabb, Packing};
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::time::{Duration, Instant};
 
 type V3 = Vector3<f64>;
@@ -47,33 +53,6 @@ pub enum DemError {
     },
 }
 
-/// How a wall moves.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum WallMode {
-    /// Does not move (Yade: `wall_*_activated = False`).
-    Fixed,
-    /// Moves along its axis at this velocity.
-    Velocity(f64),
-    /// Servo-controlled to this normal stress, Yade's sign (negative = compression), as
-    /// `TriaxialStressController::controlExternalStress`.
-    Stress(f64),
-    /// Servo-controlled to this strain rate of its axis (Yade's `stressMask` bit off).
-    StrainRate(f64),
-}
-
-/// One of the six walls, id `N + k` with k in the order xmin, xmax, ymin, ymax, zmin, zmax.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Wall {
-    pub plane: WallPlane,
-    pub mode: WallMode,
-    /// Force on the wall from the spheres this step, plus its permanent force.
-    pub force: V3,
-    pub perm_force: V3,
-    /// Sum of `kn` of the wall's loaded contacts (updated every `stiffness_interval`).
-    pub stiffness: f64,
-    previous_translation: f64,
-}
-
 /// Wall-clock time spent in each stage (rapier-style counters).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct StageTimes {
@@ -90,12 +69,6 @@ pub struct EquilibriumReport {
     pub iterations: u64,
     pub unbalanced: f64,
     pub stress_error: f64,
-}
-
-#[derive(Clone, Copy, Debug)]
-struct CompactionState {
-    params: CompactionParams,
-    max_multiplier: f64,
 }
 
 /// The DEM scene.
@@ -124,16 +97,14 @@ pub struct Dem {
     perm_any: bool,
     /// Kinematic spheres (Yade's `blockedDOFs = 'xyzXYZ'`): they move with their velocity only.
     fixed: Vec<bool>,
-    walls: [Wall; 6],
     /// The internal sphere order (spatially coherent, for the caches) and the sphere ids.
     order: SphereOrder,
-    // sphere–sphere pairs in the Verlet list, sorted by (i, j), with their contacts
+    /// The six walls, their control and the compaction.
+    walls: Walls,
+    /// Sphere–sphere pairs in the Verlet list, with their contacts.
     pairs: SpherePairs,
-    // sphere–wall pairs, sorted by (sphere, wall)
-    wall_keys: Vec<(u32, u8)>,
-    wall_state: Vec<ContactState>,
-    /// Scratch: what each sphere–wall contact puts on its wall at this step.
-    wall_push: Vec<OnWall>,
+    /// Sphere–wall pairs in the Verlet list, with their contacts.
+    wall_contacts: WallContacts,
     // Verlet bookkeeping
     skin: f64,
     ref_pos: Vec<V3>,
@@ -154,13 +125,7 @@ pub struct Dem {
     timestep: TimeStep,
     iter: u64,
     time: f64,
-    compaction: Option<CompactionState>,
-    ref_size: [f64; 3],
     pub times: StageTimes,
-}
-
-fn axis_sign(k: usize) -> (usize, f64) {
-    (k / 2, if k.is_multiple_of(2) { 1.0 } else { -1.0 })
 }
 
 impl Dem {
@@ -208,28 +173,8 @@ impl Dem {
             .zip(&mass)
             .map(|(r, m)| 2.0 / 5.0 * m * r * r)
             .collect();
-        let walls = std::array::from_fn(|k| {
-            let (axis, inward) = axis_sign(k);
-            Wall {
-                plane: WallPlane {
-                    axis,
-                    inward,
-                    position: if inward > 0.0 {
-                        bbox.min[axis]
-                    } else {
-                        bbox.max[axis]
-                    },
-                    velocity: 0.0,
-                },
-                mode: WallMode::Fixed,
-                force: V3::zeros(),
-                perm_force: V3::zeros(),
-                stiffness: 0.0,
-                previous_translation: 0.0,
-            }
-        });
         let timestep = TimeStep::new(&params, &radius, &sphere_material);
-        let mut dem = Dem {
+        Ok(Dem {
             params,
             control: WallControlParams::default(),
             sphere_material,
@@ -246,12 +191,10 @@ impl Dem {
             perm_torque: vec![V3::zeros(); n],
             perm_any: false,
             fixed: vec![false; n],
-            walls,
             order,
+            walls: Walls::new(bbox),
             pairs: SpherePairs::default(),
-            wall_keys: Vec::new(),
-            wall_state: Vec::new(),
-            wall_push: Vec::new(),
+            wall_contacts: WallContacts::default(),
             skin: 0.0,
             ref_pos: Vec::new(),
             ref_radius: Vec::new(),
@@ -265,12 +208,8 @@ impl Dem {
             timestep,
             iter: 0,
             time: 0.0,
-            compaction: None,
-            ref_size: [0.0; 3],
             times: StageTimes::default(),
-        };
-        dem.ref_size = dem.box_size();
-        Ok(dem)
+        })
     }
 
     // ---------------------------------------------------------------- accessors
@@ -312,7 +251,7 @@ impl Dem {
         self.order.to_ids(&self.torque)
     }
     pub fn walls(&self) -> &[Wall; 6] {
-        &self.walls
+        self.walls.walls()
     }
     pub fn iteration(&self) -> u64 {
         self.iter
@@ -332,7 +271,7 @@ impl Dem {
     }
     /// Number of sphere–sphere and sphere–wall pairs in the Verlet list.
     pub fn pair_counts(&self) -> (usize, usize) {
-        (self.pairs.len(), self.wall_keys.len())
+        (self.pairs.len(), self.wall_contacts.len())
     }
     /// The current packing (centres and radii).
     pub fn to_packing(&self) -> Packing {
@@ -340,44 +279,37 @@ impl Dem {
     }
     /// The box between the walls.
     pub fn bbox(&self) -> Aabb {
-        let mut min = [0.0; 3];
-        let mut max = [0.0; 3];
-        for a in 0..3 {
-            min[a] = self.walls[2 * a].plane.position;
-            max[a] = self.walls[2 * a + 1].plane.position;
-        }
-        Aabb { min, max }
+        self.walls.bbox()
     }
     /// Wall plane coordinates in id order.
     pub fn wall_positions(&self) -> [f64; 6] {
-        std::array::from_fn(|k| self.walls[k].plane.position)
+        self.walls.positions()
     }
     /// Box sides (width, height, depth) between the walls.
     pub fn box_size(&self) -> [f64; 3] {
-        std::array::from_fn(|a| {
-            self.walls[2 * a + 1].plane.position - self.walls[2 * a].plane.position
-        })
+        self.walls.size()
     }
     /// Logarithmic strain per axis `ln(L/L0)` (Yade's `triax.strain`, extension positive).
     pub fn strain(&self) -> [f64; 3] {
-        let s = self.box_size();
-        std::array::from_fn(|a| (s[a] / self.ref_size[a]).ln())
+        self.walls.strain()
     }
     /// Take the current box as the strain reference.
     pub fn reset_strain_reference(&mut self) {
-        self.ref_size = self.box_size();
+        self.walls.reset_strain_reference();
     }
     /// Normal stress on wall `k` (Yade's `triax.stress(k)` component along the wall's axis;
     /// negative = compression), from the wall force including its permanent force.
     pub fn wall_stress(&self, k: usize) -> f64 {
-        let (axis, inward) = axis_sign(k);
-        let s = self.box_size();
-        let area = s[(axis + 1) % 3] * s[(axis + 2) % 3];
-        inward * self.walls[k].force[axis] / area
+        self.walls.stress(k)
     }
     /// Mean of the six wall stresses (Yade's `triax.meanStress`).
     pub fn mean_stress(&self) -> f64 {
-        (0..6).map(|k| self.wall_stress(k)).sum::<f64>() / 6.0
+        self.walls.mean_stress()
+    }
+    /// Largest relative error of the stress targets: every stress-controlled wall, and the
+    /// compaction goal on the mean stress. 0 when there is none.
+    pub fn stress_error(&self) -> f64 {
+        self.walls.stress_error()
     }
     /// Total sphere volume (overlaps not corrected).
     pub fn solid_volume(&self) -> f64 {
@@ -394,10 +326,7 @@ impl Dem {
     }
     /// Number of active contacts (sphere–sphere, sphere–wall).
     pub fn contact_counts(&self) -> (usize, usize) {
-        (
-            self.pairs.active_count(),
-            self.wall_state.iter().filter(|c| c.active).count(),
-        )
+        (self.pairs.active_count(), self.wall_contacts.active_count())
     }
     /// Active sphere–sphere contacts: ids `(a, b)`, `a < b`, and the state seen from `a` as
     /// body 1 (normal from `a` to `b`; shear force the one acting on `b`'s side as Yade's).
@@ -416,11 +345,9 @@ impl Dem {
     }
     /// Active sphere–wall contacts: (sphere id, wall k) and state (the wall is body 1).
     pub fn wall_contacts(&self) -> impl Iterator<Item = ((u32, u8), ContactState)> + '_ {
-        self.wall_keys
-            .iter()
-            .zip(&self.wall_state)
-            .filter(|(_, c)| c.active)
-            .map(|(&(i, k), c)| ((self.order.id(i as usize), k), *c))
+        self.wall_contacts
+            .contacts()
+            .map(|((i, k), c)| ((self.order.id(i as usize), k), *c))
     }
 
     /// Yade's `unbalancedForce()`: mean over spheres of |F + m g| divided by the mean over
@@ -435,13 +362,13 @@ impl Dem {
                 n += 1;
             }
         }
-        // the same running sum over the sphere contacts (in pair order), then the wall contacts
-        let (mut sum_contact, mut count) = self.pairs.force_magnitudes();
-        for c in &self.wall_state {
-            if c.active {
-                sum_contact += (c.normal_force() + c.shear_force).norm();
-                count += 1;
-            }
+        // one running sum over the sphere contacts (in pair order), then the wall contacts
+        let mut sum_contact = 0.0;
+        let mut count = 0usize;
+        let norms = self.pairs.force_norms();
+        for f in norms.chain(self.wall_contacts.force_norms()) {
+            sum_contact += f;
+            count += 1;
         }
         if count == 0 || sum_contact == 0.0 {
             return f64::INFINITY;
@@ -460,7 +387,7 @@ impl Dem {
             self.perm_force[k] = f;
             self.perm_any = true;
         } else {
-            self.walls[id - n].perm_force = f;
+            self.walls.set_permanent_force(id - n, f);
         }
     }
     /// Permanent torque on sphere `id` (walls do not rotate).
@@ -474,38 +401,33 @@ impl Dem {
         self.perm_force.iter_mut().for_each(|f| *f = V3::zeros());
         self.perm_torque.iter_mut().for_each(|f| *f = V3::zeros());
         self.perm_any = false;
-        for w in &mut self.walls {
-            w.perm_force = V3::zeros();
-        }
+        self.walls.clear_permanent_forces();
     }
     /// Set how wall `k` (0..6) moves.
     pub fn set_wall_mode(&mut self, k: usize, mode: WallMode) {
-        self.walls[k].mode = mode;
+        self.walls.set_mode(k, mode);
     }
     /// Oedometer conditions along `axis`: lateral walls and the min wall fixed, the max wall
     /// servo-controlled to `goal` (Yade's sign: negative = compression).
     pub fn set_oedometer(&mut self, axis: usize, goal: f64) {
         for k in 0..6 {
-            self.walls[k].mode = WallMode::Fixed;
+            self.walls.set_mode(k, WallMode::Fixed);
         }
-        self.walls[2 * axis + 1].mode = WallMode::Stress(goal);
+        self.walls.set_mode(2 * axis + 1, WallMode::Stress(goal));
     }
     /// All six walls servo-controlled to the same stress.
     pub fn set_isotropic_stress(&mut self, goal: f64) {
         for k in 0..6 {
-            self.walls[k].mode = WallMode::Stress(goal);
+            self.walls.set_mode(k, WallMode::Stress(goal));
         }
     }
     /// Start internal compaction (walls fixed, radii grow toward the goal mean stress).
     pub fn start_compaction(&mut self, params: CompactionParams) {
-        self.compaction = Some(CompactionState {
-            max_multiplier: params.max_multiplier,
-            params,
-        });
+        self.walls.start_compaction(params);
     }
     /// Stop internal compaction (radii stay as they are).
     pub fn stop_compaction(&mut self) {
-        self.compaction = None;
+        self.walls.stop_compaction();
     }
     /// Friction angle of the spheres and of every existing contact, `tan(min(φ_s, φ_other))`
     /// (Yade's `setContactFriction`).
@@ -514,11 +436,7 @@ impl Dem {
         let t_ss = angle.tan();
         let t_sw = angle.min(self.wall_material.friction_angle).tan();
         self.pairs.set_tan_phi(t_ss);
-        for c in &mut self.wall_state {
-            if c.active {
-                c.phys.tan_phi = t_sw;
-            }
-        }
+        self.wall_contacts.set_tan_phi(t_sw);
     }
     /// Make sphere `id` kinematic (`true`: all degrees of freedom blocked, it moves with the
     /// velocity it is given and is left out of the unbalanced force and the time step) or free.
@@ -554,12 +472,7 @@ impl Dem {
         self.motion += growth * (1.0 + 1e-12);
         self.growth_since_rebuild = since_rebuild;
         self.pairs.scale_stiffness(m);
-        for c in self.wall_state.iter_mut() {
-            if c.active {
-                c.phys.kn *= m;
-                c.phys.ks *= m;
-            }
-        }
+        self.wall_contacts.scale_stiffness(m);
     }
 
     // ---------------------------------------------------------------- running
@@ -615,24 +528,6 @@ impl Dem {
         }
     }
 
-    /// Largest relative error of the stress targets: every stress-controlled wall, and the
-    /// compaction goal on the mean stress. 0 when there is none.
-    pub fn stress_error(&self) -> f64 {
-        let mut e: f64 = 0.0;
-        if let Some(c) = &self.compaction {
-            e = e.max(((c.params.goal - self.mean_stress()) / c.params.goal).abs());
-        } else {
-            for k in 0..6 {
-                if let WallMode::Stress(goal) = self.walls[k].mode {
-                    if goal != 0.0 {
-                        e = e.max(((goal - self.wall_stress(k)) / goal).abs());
-                    }
-                }
-            }
-        }
-        e
-    }
-
     fn check_finite(&self) -> Result<(), DemError> {
         for (i, (p, v)) in self.pos.iter().zip(&self.vel).enumerate() {
             if !(p.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite())) {
@@ -675,33 +570,20 @@ impl Dem {
 
     #[inline(never)]
     fn rebuild_neighbors(&mut self) {
-        let n = self.len();
         let r_min = self.radius.iter().cloned().fold(f64::INFINITY, f64::min);
-        self.skin = self.params.skin_factor * r_min;
         let parallel = self.parallel();
+        self.skin = self.params.skin_factor * r_min;
         let keys = sphere_pairs(&self.pos, &self.radius, self.skin, parallel);
         self.pairs
             .rebuild(keys, &self.pos, &self.radius, self.motion);
         self.coord_scale = self.pos.iter().map(|x| x.amax()).fold(0.0, f64::max) + self.skin;
-        // sphere–wall pairs within the skin
-        let mut wkeys = Vec::new();
-        for i in 0..n {
-            for (k, w) in self.walls.iter().enumerate() {
-                let gap = w.plane.inward * (self.pos[i][w.plane.axis] - w.plane.position)
-                    - self.radius[i];
-                if gap < self.skin {
-                    wkeys.push((i as u32, k as u8));
-                }
-            }
-        }
-        let wstate = carry_over(&self.wall_keys, &self.wall_state, &wkeys);
-        self.wall_push = vec![OnWall::None; wkeys.len()];
-        self.wall_keys = wkeys;
-        self.wall_state = wstate;
+        let planes = self.walls.planes();
+        self.wall_contacts
+            .rebuild(&self.pos, &self.radius, &planes, self.skin);
         self.ref_pos = self.pos.clone();
         self.ref_radius = self.radius.clone();
         self.growth_since_rebuild = 0.0;
-        self.ref_wall = self.wall_positions();
+        self.ref_wall = self.walls.positions();
         self.max_move = 0.0;
         self.needs_rebuild = false;
         self.rebuilds += 1;
@@ -714,8 +596,7 @@ impl Dem {
     ///
     /// Sphere contacts first ([`SpherePairs`]: in pair order, on the serial and the parallel
     /// path alike, so both give the same bits), then the wall contacts in (sphere, wall) order
-    /// (on the parallel path in [`WALL_CHUNKS`] chunks of whole spheres at once), their forces
-    /// on the walls summed in that order.
+    /// ([`WallContacts::step`]), their forces on the walls summed in that order.
     #[inline(never)]
     fn compute_forces(&mut self) {
         let dt = self.timestep.dt();
@@ -737,58 +618,13 @@ impl Dem {
             vel: &self.vel,
             ang_vel: &self.ang_vel,
             radius: &self.radius,
-            planes: self.walls.map(|w| w.plane),
+            planes: self.walls.planes(),
             sphere_material: self.sphere_material,
             wall_material: self.wall_material,
             dt,
         };
-        let (keys, states, pushes) = (&self.wall_keys, &mut self.wall_state, &mut self.wall_push);
-        let chunks = if parallel { WALL_CHUNKS } else { 1 };
-        // chunks of about equal size, each ending where the sphere changes, so that they touch
-        // disjoint runs of spheres
-        let mut cut = vec![0];
-        for c in 1..chunks {
-            let mut b = (keys.len() * c / chunks).max(*cut.last().unwrap());
-            while b > 0 && b < keys.len() && keys[b].0 == keys[b - 1].0 {
-                b += 1;
-            }
-            cut.push(b);
-        }
-        cut.push(keys.len());
-        let mut work = Vec::with_capacity(chunks);
-        let (mut states, mut pushes) = (&mut states[..], &mut pushes[..]);
-        let (mut force, mut torque, mut first) = (&mut force[..], &mut torque[..], 0);
-        for w in cut.windows(2) {
-            let len = w[1] - w[0];
-            let (st, st_rest) = states.split_at_mut(len);
-            let (pu, pu_rest) = pushes.split_at_mut(len);
-            // the chunk's spheres: up to the next chunk's first
-            let end = keys.get(w[1]).map_or(force.len() + first, |k| k.0 as usize);
-            let (f, f_rest) = force.split_at_mut(end - first);
-            let (t, t_rest) = torque.split_at_mut(end - first);
-            work.push((&keys[w[0]..w[1]], st, pu, first, f, t));
-            (states, pushes, force, torque, first) = (st_rest, pu_rest, f_rest, t_rest, end);
-        }
-        let step = |(keys, st, pu, first, f, t): (_, _, _, usize, _, _)| {
-            scene.step(keys, st, pu, first, f, t)
-        };
-        if chunks > 1 {
-            work.into_par_iter().for_each(step);
-        } else {
-            work.into_iter().for_each(step);
-        }
-        let mut wall_force = [V3::zeros(); 6];
-        for (key, push) in self.wall_keys.iter().zip(&self.wall_push) {
-            let w = &mut wall_force[key.1 as usize];
-            match *push {
-                OnWall::None => {}
-                OnWall::Axis(axis, f) => w[axis] += f,
-                OnWall::Full(f) => *w += f,
-            }
-        }
-        for (w, f) in self.walls.iter_mut().zip(wall_force) {
-            w.force = f + w.perm_force;
-        }
+        let on_walls = self.wall_contacts.step(&scene, parallel, force, torque);
+        self.walls.set_forces(on_walls);
     }
 
     // ---------------------------------------------------------------- 3. time step
@@ -803,10 +639,8 @@ impl Dem {
             k.add(i, &normal, &c.phys, self.radius[i]);
             k.add(j, &normal, &c.phys, self.radius[j]);
         }
-        for (&(i, _), c) in self.wall_keys.iter().zip(&self.wall_state) {
-            if c.active && c.penetration > 0.0 {
-                k.add(i as usize, &c.normal, &c.phys, self.radius[i as usize]);
-            }
+        for (i, _, c) in self.wall_contacts.loaded() {
+            k.add(i, &c.normal, &c.phys, self.radius[i]);
         }
         let (mass, inertia, fixed) = (&self.mass, &self.inertia, &self.fixed);
         self.timestep.update(&self.params, &k, mass, inertia, fixed);
@@ -814,72 +648,16 @@ impl Dem {
 
     // ---------------------------------------------------------------- 4. control
 
-    #[inline(never)]
+    /// The walls' control ([`Walls::control`], with the wall stiffness of the loaded wall
+    /// contacts), and the radius growth of a compaction.
     fn apply_control(&mut self) {
-        let size = self.box_size();
-        if self.iter.is_multiple_of(self.control.stiffness_interval) || self.iter < 100 {
-            let mut k = [0.0; 6];
-            for (key, c) in self.wall_keys.iter().zip(&self.wall_state) {
-                if c.active && c.penetration > 0.0 {
-                    k[key.1 as usize] += c.phys.kn;
-                }
-            }
-            for (w, k) in self.walls.iter_mut().zip(k) {
-                w.stiffness = k;
-            }
-        }
-        if let Some(mut comp) = self.compaction {
-            for w in &mut self.walls {
-                w.plane.velocity = 0.0;
-            }
-            if self.iter.is_multiple_of(comp.params.interval) {
-                let mean = self.mean_stress();
-                let goal = comp.params.goal;
-                if goal.abs() <= mean.abs() {
-                    comp.max_multiplier = comp.params.final_max_multiplier;
-                }
-                let m = if mean == 0.0 {
-                    comp.max_multiplier
-                } else if goal < 0.0 {
-                    1.0 + (goal - mean) / goal * (comp.max_multiplier - 1.0)
-                } else {
-                    1.0 + (mean - goal) / goal * (comp.max_multiplier - 1.0)
-                };
-                self.grow_particles(m);
-                self.compaction = Some(comp);
-            }
-            return;
-        }
-        let total = size[0] + size[1] + size[2];
-        let dt = self.timestep.dt();
-        for k in 0..6 {
-            let (axis, inward) = axis_sign(k);
-            let w = &mut self.walls[k];
-            match w.mode {
-                WallMode::Fixed => w.plane.velocity = 0.0,
-                WallMode::Velocity(v) => w.plane.velocity = v,
-                WallMode::StrainRate(rate) => {
-                    let target = -inward * 0.5 * rate * size[axis];
-                    w.plane.velocity +=
-                        (target - w.plane.velocity) * (1.0 - self.control.strain_damping);
-                }
-                WallMode::Stress(goal) => {
-                    let area = size[(axis + 1) % 3] * size[(axis + 2) % 3];
-                    let max_vel = 3.0 * size[axis] / total * self.control.max_vel;
-                    let mut t = inward * w.force[axis] - goal * area;
-                    if t != 0.0 {
-                        if w.stiffness != 0.0 {
-                            t /= w.stiffness;
-                            t = t.abs().min(max_vel * dt) * t.signum();
-                        } else {
-                            t = max_vel * t.signum() * dt;
-                        }
-                    }
-                    w.previous_translation = (1.0 - self.control.stress_damping) * t * inward
-                        + 0.8 * w.previous_translation;
-                    w.plane.velocity = w.previous_translation / dt;
-                }
-            }
+        let contacts = &self.wall_contacts;
+        let (iter, dt) = (self.iter, self.timestep.dt());
+        let growth = self
+            .walls
+            .control(&self.control, iter, dt, || contacts.stiffness());
+        if let Some(m) = growth {
+            self.grow_particles(m);
         }
     }
 
@@ -933,91 +711,10 @@ impl Dem {
         let max_move = maxima.dx2.sqrt() + self.growth_since_rebuild;
         // |Δx| ≤ |v| dt (1 + 2u) + √3 u |x| per sphere and step (u = 2⁻⁵³)
         self.motion += maxima.v2.sqrt() * dt * (1.0 + 1e-12) + 1e-15 * self.coord_scale;
-        let mut wall_move: f64 = 0.0;
-        for (k, w) in self.walls.iter_mut().enumerate() {
-            w.plane.position += w.plane.velocity * dt;
-            wall_move = wall_move.max((w.plane.position - self.ref_wall[k]).abs());
-        }
+        let wall_move = self.walls.advance(dt, &self.ref_wall);
         self.max_move = max_move;
         if 2.0 * max_move >= self.skin || max_move + wall_move >= self.skin {
             self.needs_rebuild = true;
-        }
-    }
-}
-
-/// Chunks of the sphere–wall contacts on the parallel path (a few per core).
-const WALL_CHUNKS: usize = 4;
-
-/// What one sphere–wall contact puts on its wall at a step.
-#[derive(Clone, Copy, Debug)]
-enum OnWall {
-    None,
-    /// A frictionless wall: `f` along `axis` only.
-    Axis(usize, f64),
-    Full(V3),
-}
-
-/// What the sphere–wall contacts read.
-struct WallScene<'a> {
-    pos: &'a [V3],
-    vel: &'a [V3],
-    ang_vel: &'a [V3],
-    radius: &'a [f64],
-    planes: [WallPlane; 6],
-    sphere_material: FrictMat,
-    wall_material: FrictMat,
-    dt: f64,
-}
-
-impl WallScene<'_> {
-    /// One step of the sphere–wall contacts `keys` (sorted by sphere; `states`, `pushes`
-    /// alongside): each one's force and torque go on its sphere i (`force[i − first]`,
-    /// `torque[i − first]`), and its force on its wall into its push.
-    fn step(
-        &self,
-        keys: &[(u32, u8)],
-        states: &mut [ContactState],
-        pushes: &mut [OnWall],
-        first: usize,
-        force: &mut [V3],
-        torque: &mut [V3],
-    ) {
-        let (ms, mw) = (self.sphere_material, self.wall_material);
-        let (pos, radius) = (self.pos, self.radius);
-        let new_wall_frictionless = ms.friction_angle.min(mw.friction_angle) == 0.0;
-        for ((key, state), push) in keys.iter().zip(states).zip(pushes) {
-            *push = OnWall::None;
-            let i = key.0 as usize;
-            let plane = &self.planes[key.1 as usize];
-            let new_phys = || contact_physics(&mw, radius[i], &ms, radius[i]);
-            let frictionless = if state.active {
-                state.phys.tan_phi == 0.0
-            } else {
-                new_wall_frictionless
-            };
-            if frictionless {
-                // Yade's frictionless walls: force along the wall's axis only, no torque
-                if let Some(f) =
-                    wall_sphere_frictionless_step(state, plane, &pos[i], radius[i], new_phys)
-                {
-                    force[i - first][plane.axis] -= f;
-                    *push = OnWall::Axis(plane.axis, f);
-                }
-                continue;
-            }
-            let k = Kinematics {
-                vel: self.vel[i],
-                ang_vel: self.ang_vel[i],
-            };
-            let g = wall_sphere_geometry(state, plane, &pos[i], radius[i], &k, self.dt, true);
-            let Some(g) = g else {
-                continue;
-            };
-            if let Some(c) = cundall_strack(state, &g, new_phys) {
-                force[i - first] -= c.force;
-                torque[i - first] += c.torque2;
-                *push = OnWall::Full(c.force);
-            }
         }
     }
 }

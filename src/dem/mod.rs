@@ -43,8 +43,11 @@ mod pairs;
 mod parallel;
 pub mod params;
 mod timestep;
+mod wall_contacts;
+mod walls;
 
 pub use contact::{ContactForce, ContactState, Kinematics, ScGeom, WallPlane};
-pub use engine::{Dem, DemError, EquilibriumReport, StageTimes, Wall, WallMode};
+pub use engine::{Dem, DemError, EquilibriumReport, StageTimes};
 pub use material::{contact_physics, ContactPhysics, FrictMat};
 pub use params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
+pub use walls::{Wall, WallMode};

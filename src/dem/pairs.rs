@@ -423,15 +423,10 @@ impl SpherePairs {
         }
     }
 
-    /// Sum of `|Fn + Fs|` over the contacts (in pair order), with their number.
-    pub fn force_magnitudes(&self) -> (f64, usize) {
-        let mut sum = 0.0;
-        let mut count = 0;
-        for c in self.all() {
-            sum += (c.state.to_contact().normal_force() + V3::from(c.state.shear)).norm();
-            count += 1;
-        }
-        (sum, count)
+    /// `|Fn + Fs|` of every contact, in pair order.
+    pub fn force_norms(&self) -> impl Iterator<Item = f64> + '_ {
+        self.all()
+            .map(|c| (c.state.to_contact().normal_force() + V3::from(c.state.shear)).norm())
     }
 
     /// One step of every contact; their forces and torques are added to `force` and `torque`
