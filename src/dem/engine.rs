@@ -105,7 +105,17 @@ pub struct Dem {
     pairs: SpherePairs,
     /// Sphere–wall pairs in the Verlet list, with their contacts.
     wall_contacts: WallContacts,
-    // Verlet bookkeeping
+    verlet: Verlet,
+    timestep: TimeStep,
+    iter: u64,
+    time: f64,
+    pub times: StageTimes,
+}
+
+/// When the Verlet lists are rebuilt: the skin, the spheres and walls at the last rebuild,
+/// and bounds of how far they have moved (or grown) since.
+#[derive(Clone, Debug, Default)]
+struct Verlet {
     skin: f64,
     ref_pos: Vec<V3>,
     ref_radius: Vec<f64>,
@@ -122,10 +132,6 @@ pub struct Dem {
     coord_scale: f64,
     needs_rebuild: bool,
     rebuilds: u64,
-    timestep: TimeStep,
-    iter: u64,
-    time: f64,
-    pub times: StageTimes,
 }
 
 impl Dem {
@@ -195,16 +201,10 @@ impl Dem {
             walls: Walls::new(bbox),
             pairs: SpherePairs::default(),
             wall_contacts: WallContacts::default(),
-            skin: 0.0,
-            ref_pos: Vec::new(),
-            ref_radius: Vec::new(),
-            growth_since_rebuild: 0.0,
-            ref_wall: [0.0; 6],
-            max_move: 0.0,
-            motion: 0.0,
-            coord_scale: 0.0,
-            needs_rebuild: true,
-            rebuilds: 0,
+            verlet: Verlet {
+                needs_rebuild: true,
+                ..Verlet::default()
+            },
             timestep,
             iter: 0,
             time: 0.0,
@@ -267,7 +267,7 @@ impl Dem {
     }
     /// Times the Verlet list was rebuilt.
     pub fn rebuilds(&self) -> u64 {
-        self.rebuilds
+        self.verlet.rebuilds
     }
     /// Number of sphere–sphere and sphere–wall pairs in the Verlet list.
     pub fn pair_counts(&self) -> (usize, usize) {
@@ -457,20 +457,20 @@ impl Dem {
         let m5 = m3 * m * m;
         let mut growth: f64 = 0.0;
         let mut since_rebuild: f64 = 0.0;
-        let has_ref = self.ref_radius.len() == self.len();
+        let has_ref = self.verlet.ref_radius.len() == self.len();
         for i in 0..self.len() {
             let r = self.radius[i];
             self.radius[i] *= m;
             growth = growth.max(self.radius[i] - r);
             if has_ref {
-                since_rebuild = since_rebuild.max(self.radius[i] - self.ref_radius[i]);
+                since_rebuild = since_rebuild.max(self.radius[i] - self.verlet.ref_radius[i]);
             }
             self.mass[i] *= m3;
             self.inertia[i] *= m5;
         }
         // a pair's gap closes by at most twice the largest growth (with margin for round-off)
-        self.motion += growth * (1.0 + 1e-12);
-        self.growth_since_rebuild = since_rebuild;
+        self.verlet.motion += growth * (1.0 + 1e-12);
+        self.verlet.growth_since_rebuild = since_rebuild;
         self.pairs.scale_stiffness(m);
         self.wall_contacts.scale_stiffness(m);
     }
@@ -543,7 +543,7 @@ impl Dem {
     /// One DEM iteration.
     pub fn step(&mut self) {
         let t0 = Instant::now();
-        if self.needs_rebuild {
+        if self.verlet.needs_rebuild {
             self.rebuild_neighbors();
         }
         let t1 = Instant::now();
@@ -572,21 +572,21 @@ impl Dem {
     fn rebuild_neighbors(&mut self) {
         let r_min = self.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let parallel = self.parallel();
-        self.skin = self.params.skin_factor * r_min;
-        let keys = sphere_pairs(&self.pos, &self.radius, self.skin, parallel);
-        self.pairs
-            .rebuild(keys, &self.pos, &self.radius, self.motion);
-        self.coord_scale = self.pos.iter().map(|x| x.amax()).fold(0.0, f64::max) + self.skin;
+        let v = &mut self.verlet;
+        v.skin = self.params.skin_factor * r_min;
+        let keys = sphere_pairs(&self.pos, &self.radius, v.skin, parallel);
+        self.pairs.rebuild(keys, &self.pos, &self.radius, v.motion);
+        v.coord_scale = self.pos.iter().map(|x| x.amax()).fold(0.0, f64::max) + v.skin;
         let planes = self.walls.planes();
         self.wall_contacts
-            .rebuild(&self.pos, &self.radius, &planes, self.skin);
-        self.ref_pos = self.pos.clone();
-        self.ref_radius = self.radius.clone();
-        self.growth_since_rebuild = 0.0;
-        self.ref_wall = self.walls.positions();
-        self.max_move = 0.0;
-        self.needs_rebuild = false;
-        self.rebuilds += 1;
+            .rebuild(&self.pos, &self.radius, &planes, v.skin);
+        v.ref_pos = self.pos.clone();
+        v.ref_radius = self.radius.clone();
+        v.growth_since_rebuild = 0.0;
+        v.ref_wall = self.walls.positions();
+        v.max_move = 0.0;
+        v.needs_rebuild = false;
+        v.rebuilds += 1;
     }
 
     // ---------------------------------------------------------------- 2. forces
@@ -603,7 +603,7 @@ impl Dem {
         let parallel = self.parallel();
         let bodies = Bodies::new(&self.pos, &self.radius, &self.vel, &self.ang_vel);
         let (force, torque) = (&mut self.force, &mut self.torque);
-        let (material, motion) = (&self.sphere_material, self.motion);
+        let (material, motion) = (&self.sphere_material, self.verlet.motion);
         if parallel {
             self.pairs
                 .step_parallel(&bodies, dt, material, motion, force, torque);
@@ -686,7 +686,7 @@ impl Dem {
             perm_torque: self.perm_torque.as_ptr(),
             mass: self.mass.as_ptr(),
             inertia: self.inertia.as_ptr(),
-            ref_pos: self.ref_pos.as_ptr(),
+            ref_pos: self.verlet.ref_pos.as_ptr(),
             fixed: self.fixed.as_ptr(),
         };
         let n = self.len();
@@ -707,14 +707,15 @@ impl Dem {
                 .map(run)
                 .fold(RunMaxima::default(), RunMaxima::max)
         };
+        let v = &mut self.verlet;
         // an upper bound of max_b (|Δx_b| + Δr_b)
-        let max_move = maxima.dx2.sqrt() + self.growth_since_rebuild;
+        let max_move = maxima.dx2.sqrt() + v.growth_since_rebuild;
         // |Δx| ≤ |v| dt (1 + 2u) + √3 u |x| per sphere and step (u = 2⁻⁵³)
-        self.motion += maxima.v2.sqrt() * dt * (1.0 + 1e-12) + 1e-15 * self.coord_scale;
-        let wall_move = self.walls.advance(dt, &self.ref_wall);
-        self.max_move = max_move;
-        if 2.0 * max_move >= self.skin || max_move + wall_move >= self.skin {
-            self.needs_rebuild = true;
+        v.motion += maxima.v2.sqrt() * dt * (1.0 + 1e-12) + 1e-15 * v.coord_scale;
+        let wall_move = self.walls.advance(dt, &v.ref_wall);
+        v.max_move = max_move;
+        if 2.0 * max_move >= v.skin || max_move + wall_move >= v.skin {
+            v.needs_rebuild = true;
         }
     }
 }
