@@ -118,7 +118,7 @@ fn bench_dem(c: &mut Criterion) {
 /// clock Yade's example procedure needed for its packing of the same N (recorded in the case's
 /// `provenance.toml`: not the same run, and a different procedure, hence "recorded").
 fn pack_rows() -> String {
-    use twophase::packing::{generate_packing, GenerateParams};
+    use twophase::pack::{generate_packing, GenerateParams};
     let mut rows = String::new();
     for (n, case) in [(5000usize, "n5000"), (40000, "bench40k")] {
         let t = Instant::now();

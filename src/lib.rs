@@ -13,6 +13,7 @@ pub mod forces;
 pub mod geometry;
 pub mod network;
 pub mod output;
+pub mod pack;
 pub mod packing;
 pub mod pipeline;
 pub mod plot;

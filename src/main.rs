@@ -443,7 +443,7 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(agreement.exit_code()))
 }
 
-fn parse_psd(text: &str, by_number: bool) -> anyhow::Result<twophase::packing::Psd> {
+fn parse_psd(text: &str, by_number: bool) -> anyhow::Result<twophase::pack::Psd> {
     let (sizes, fractions) = text
         .split_once(':')
         .ok_or_else(|| anyhow::anyhow!("--psd {text:?}: expected `d0,d1,...:c0,c1,...`"))?;
@@ -456,7 +456,7 @@ fn parse_psd(text: &str, by_number: bool) -> anyhow::Result<twophase::packing::P
             })
             .collect()
     };
-    let psd = twophase::packing::Psd {
+    let psd = twophase::pack::Psd {
         sizes: list(sizes)?,
         cumulative: list(fractions)?,
         by_mass: !by_number,
@@ -466,7 +466,7 @@ fn parse_psd(text: &str, by_number: bool) -> anyhow::Result<twophase::packing::P
 }
 
 fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
-    use twophase::packing::{generate_packing, GenerateParams, PackingTarget};
+    use twophase::pack::{generate_packing, GenerateParams, PackingTarget};
     let mut p = GenerateParams {
         n: a.n,
         seed: a.seed,
@@ -490,7 +490,7 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     // a packing that misses its porosity target is still written (and the exit code is 1)
     let (packing, report, missed) = match generate_packing(&p) {
         Ok((packing, report)) => (packing, report, None),
-        Err(twophase::packing::GenerateError::PorosityUnreachable {
+        Err(twophase::pack::GenerateError::PorosityUnreachable {
             target,
             achieved,
             result,

@@ -3,7 +3,7 @@
 
 use twophase::coupling::CouplingParams;
 use twophase::dem::Equilibrium;
-use twophase::packing::{generate_packing, GenerateParams, PackingTarget};
+use twophase::pack::{generate_packing, GenerateParams, PackingTarget};
 use twophase::scene::*;
 
 #[test]

@@ -2,10 +2,8 @@
 
 use nalgebra::Vector3;
 use twophase::dem::{CompactionParams, Dem, DemParams, Equilibrium, FrictMat, WallMode};
-use twophase::packing::generate::psd_fractions;
-use twophase::packing::{
-    generate_packing, Aabb, GenerateParams, Packing, PackingTarget, PorosityMeasure, Psd,
-};
+use twophase::pack::{generate_packing, psd_fractions, GenerateParams, PackingTarget, Psd};
+use twophase::packing::{Aabb, Packing, PorosityMeasure};
 
 type V3 = Vector3<f64>;
 
@@ -266,8 +264,8 @@ fn internal_compaction_reaches_the_goal_mean_stress() {
         .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
         .sum();
     let side = (solid / 0.3).cbrt();
-    let mut rng = twophase::packing::generate::Rng::new(11);
-    let centers = twophase::packing::generate::random_cloud(&radii, side, &mut rng, 1000).unwrap();
+    let mut rng = twophase::pack::Rng::new(11);
+    let centers = twophase::pack::random_cloud(&radii, side, &mut rng, 1000).unwrap();
     let bbox = Aabb {
         min: [0.0; 3],
         max: [side; 3],

@@ -6,7 +6,8 @@
 //! This module owns the mechanics only: it takes a [`Packing`](crate::packing::Packing) and a
 //! box, applies whatever permanent forces a caller sets (fluid forces from the drainage, for
 //! example), and brings the skeleton to equilibrium. It knows nothing of pores or fluids, and
-//! it does not generate packings (that is [`crate::packing::generate`]).
+//! it does not generate packings (that is [`crate::pack`], which drives it). Of the rest of the
+//! crate it imports only the plain types of [`crate::packing`].
 //!
 //! What is Yade's, and where (Yade 2020 trunk / 2023.02a):
 //! - contact physics: `Ip2_FrictMat_FrictMat_FrictPhys` ([`material::contact_physics`]);

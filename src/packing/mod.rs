@@ -1,19 +1,16 @@
 //! Sphere packings: centres and radii, their bounding box, and the Yade text format.
 //!
-//! This module owns the packing as plain data and its file format. It knows nothing of
-//! triangulations or fluids. A packing file has one sphere per line, `x y z r`, whitespace
+//! This module owns the packing as plain data, its file format and its porosity. It knows
+//! nothing of triangulations, fluids or mechanics: it imports no other module of the crate but
+//! the atomic file write of [`crate::output`]; packings are generated in [`crate::pack`]. A packing file has one sphere per line, `x y z r`, whitespace
 //! separated, with `#` comment lines anywhere (so `yade.export.text` output and `ymport.text`
 //! input both work). Every malformed input is rejected with the file, line and value.
 
-pub mod generate;
 mod io;
 pub mod porosity;
 
-pub use generate::{
-    generate_packing, GenerateError, GenerateParams, GenerationReport, PackingTarget,
-    PorosityMeasure, Psd,
-};
 pub use io::{parse_packing, read_packing, write_packing, PackingError, PackingWarning};
+pub use porosity::{measure_porosity, PorosityMeasure};
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

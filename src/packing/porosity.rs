@@ -2,9 +2,12 @@
 //! disc–rectangle areas integrated over slices (Gauss–Legendre), so spheres cut by the region's
 //! faces count for the part inside (to ~1e-4 of a cut sphere's volume: the slice area has
 //! square-root kinks where the slice circle meets a face, which Gauss–Legendre between the
-//! kinks resolves only to that accuracy; plenty for a porosity).
+//! kinks resolves only to that accuracy; plenty for a porosity); and the two porosities of a
+//! packing in its box ([`PorosityMeasure`]: the whole box's, or the interior's, away from the
+//! walls).
 
 use super::{Aabb, Packing};
+use serde::{Deserialize, Serialize};
 
 /// 8-point Gauss–Legendre nodes and weights on [−1, 1].
 const GL_X: [f64; 8] = [
@@ -153,6 +156,40 @@ pub fn shrink(b: &Aabb, margin: f64) -> Aabb {
     Aabb {
         min: std::array::from_fn(|a| b.min[a] + margin),
         max: std::array::from_fn(|a| b.max[a] - margin),
+    }
+}
+
+/// Which porosity of a packing in its box (the packing generator's target, for one).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum PorosityMeasure {
+    /// `(V_box − ΣV_i)/V_box` between the walls (Yade's `triax.porosity`). Includes the loose
+    /// layers along the walls, so it is 0.03–0.05 above the bulk value at N ≤ 5000.
+    Box,
+    /// The porosity of the box shrunk by `margin` largest PSD diameters on every side, with the
+    /// spheres cut by its faces counted for their part inside: the bulk porosity, free of the
+    /// wall layers, which is what a porosity quoted for a granular material means.
+    Interior { margin: f64 },
+}
+
+impl Default for PorosityMeasure {
+    fn default() -> Self {
+        PorosityMeasure::Interior { margin: 1.0 }
+    }
+}
+
+/// The porosity of `packing` in `bbox` by `measure`; `d_max` is the current largest PSD
+/// diameter (the margin unit).
+pub fn measure_porosity(
+    packing: &Packing,
+    bbox: &Aabb,
+    measure: PorosityMeasure,
+    d_max: f64,
+) -> f64 {
+    match measure {
+        PorosityMeasure::Box => 1.0 - packing.solid_volume() / bbox.volume(),
+        PorosityMeasure::Interior { margin } => {
+            region_porosity(packing, &shrink(bbox, margin * d_max))
+        }
     }
 }
 
