@@ -14,11 +14,16 @@
 //! - contact geometry: `Ig2_Sphere_Sphere_ScGeom` (ratcheting-free relative velocity),
 //!   `Ig2_Box_Sphere_ScGeom` (walls as zero-thickness boxes), `ScGeom::precompute` and
 //!   `ScGeom::rotate` ([`contact`]);
-//! - contact law: `Law2_ScGeom_FrictPhys_CundallStrack` ([`contact::cundall_strack`]);
-//! - integration: `NewtonIntegrator` with its second-order Cundall damping;
-//! - time step: `GlobalStiffnessTimeStepper`;
-//! - walls and compaction: `TriaxialStressController`;
-//! - equilibrium: `Shop::unbalancedForce`.
+//! - contact law: `Law2_ScGeom_FrictPhys_CundallStrack` ([`contact::cundall_strack`]; for the
+//!   sphere–sphere contacts, run four at a time in `contact_lanes.rs` with the arithmetic of
+//!   [`contact::sphere_sphere_step`], over the pair list of `pairs.rs`, split for threads in
+//!   `parallel.rs`; the sphere–wall contacts in `wall_contacts.rs`);
+//! - integration: `NewtonIntegrator` with its second-order Cundall damping (`integrate.rs`);
+//! - time step: `GlobalStiffnessTimeStepper` (`timestep.rs`);
+//! - walls and compaction: `TriaxialStressController` (`walls.rs`);
+//! - equilibrium: `Shop::unbalancedForce` ([`Dem::unbalanced_force`]).
+//!
+//! `engine.rs` holds the scene ([`Dem`]) and runs these stages in Yade's engine order.
 //!
 //! Differences, each deliberate: walls are half-spaces (Yade's boxes are finite, 1.5× the
 //! sample, which is the same while every sphere centre projects onto the face); sphere

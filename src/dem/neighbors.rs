@@ -1,9 +1,11 @@
-//! Contact detection: a Verlet list of sphere pairs and sphere–wall pairs closer than a skin,
-//! built with a uniform cell grid in O(N) and rebuilt only when some body has moved (or grown)
-//! by enough to close the skin.
+//! Contact detection: the Verlet list of sphere pairs closer than a skin, built with a uniform
+//! cell grid in O(N) (the engine rebuilds it only when some body has moved, or grown, by enough
+//! to close the skin), and the carry-over of contact states from one sorted list to the next
+//! (used by the sphere–wall pairs).
 //!
 //! Pairs are kept sorted by `(i, j)` (`i < j`) and sphere–wall pairs by `(sphere, wall)`, so the
-//! list, and every sum over it, is the same whatever the thread count.
+//! list, and every sum over it, is the same whatever the thread count. This module owns the
+//! search only; the contacts' states are their lists'.
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
