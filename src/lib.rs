@@ -14,6 +14,7 @@ pub mod geometry;
 pub mod method;
 pub mod network;
 pub mod output;
+pub mod pack;
 pub mod packing;
 pub mod pipeline;
 pub mod profile;

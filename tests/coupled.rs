@@ -4,7 +4,7 @@
 use twophase::coupling::CouplingParams;
 use twophase::dem::Equilibrium;
 use twophase::drainage::ScheduleSpec;
-use twophase::packing::{generate_packing, GenerateParams, PackingTarget};
+use twophase::pack::{generate_packing, GenerateParams, PackingTarget};
 use twophase::scene::*;
 
 #[test]
