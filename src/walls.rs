@@ -11,9 +11,10 @@ pub const FAR: f64 = 50000.0;
 /// Names of the walls in contract order.
 pub const WALL_NAMES: [&str; 6] = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"];
 
-/// One box face.
+/// One box face as Yade's triangulation sees it: its plane and the fictitious sphere that
+/// stands for it (the DEM's wall bodies are `dem::Wall`, their planes `dem::WallPlane`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Wall {
+pub struct WallSphere {
     /// Axis of the normal: 0, 1, 2 for x, y, z.
     pub axis: usize,
     /// Component of the inward unit normal along `axis`: +1 for a min wall, −1 for a max wall.
@@ -26,7 +27,7 @@ pub struct Wall {
     pub radius: f64,
 }
 
-impl Wall {
+impl WallSphere {
     /// Inward unit normal.
     pub fn normal(&self) -> [f64; 3] {
         let mut n = [0.0; 3];
@@ -37,16 +38,16 @@ impl Wall {
 
 /// The six walls of a box.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Walls(pub [Wall; 6]);
+pub struct WallSpheres(pub [WallSphere; 6]);
 
-impl Walls {
-    /// Walls exactly as Yade's `addBoundary` + `addBoundingPlane` place them for a box
+impl WallSpheres {
+    /// The wall spheres exactly as Yade's `addBoundary` + `addBoundingPlane` place them for a box
     /// (the spheres' extents with `boundaryUseMaxMin`), to the bit: tangential centre
     /// coordinates `0.5·(min + max)`, normal coordinate `plane − (n·FAR)·Ly`.
-    pub fn yade(bbox: &Aabb) -> Walls {
+    pub fn yade(bbox: &Aabb) -> WallSpheres {
         let ly = bbox.max[1] - bbox.min[1];
         let radius = FAR * ly;
-        Walls(std::array::from_fn(|k| {
+        WallSpheres(std::array::from_fn(|k| {
             let axis = k / 2;
             let is_min = k % 2 == 0;
             let inward = if is_min { 1.0 } else { -1.0 };
@@ -63,7 +64,7 @@ impl Walls {
                     0.5 * (bbox.min[a] + bbox.max[a])
                 };
             }
-            Wall {
+            WallSphere {
                 axis,
                 inward,
                 plane,
@@ -84,7 +85,7 @@ mod tests {
             min: [0.0, -1.0, 2.0],
             max: [1.0, 3.0, 5.0],
         };
-        let w = Walls::yade(&b);
+        let w = WallSpheres::yade(&b);
         assert_eq!(w.0[0].radius, 50000.0 * 4.0);
         for wall in &w.0 {
             let c = wall.center[wall.axis];

@@ -19,7 +19,7 @@ use twophase::geometry::CellVertex;
 use twophase::network::{build_network, ReservoirFaces, FACET_VERTICES};
 use twophase::packing::{read_packing, Packing};
 use twophase::profile::{NetworkOptions, Profile};
-use twophase::walls::Walls;
+use twophase::walls::WallSpheres;
 
 /// The cells (vertices in CGAL order) and throat facets (vertices in Yade's facet order, from
 /// the larger-id pore) of a reference packing.
@@ -30,7 +30,7 @@ fn cells_and_facets(case: &str) -> (Vec<[CellVertex; 4]>, Vec<[CellVertex; 3]>) 
     let options = NetworkOptions::for_profile(Profile::Yade);
     let net =
         build_network(&packing, None, &options, ReservoirFaces::default(), false).expect("network");
-    let walls: Walls = net.walls.expect("walls");
+    let walls: WallSpheres = net.walls.expect("walls");
     let vertex = |id: u32| CellVertex::of(id, &packing, &walls);
     let cells: Vec<[CellVertex; 4]> = net.pore_vertices.iter().map(|v| v.map(vertex)).collect();
     let facets = net

@@ -9,7 +9,7 @@
 use crate::geometry::vec3::{cross, dot, norm2, scale, sub, Vec3};
 use crate::geometry::CellVertex;
 use crate::network::FACET_VERTICES;
-use crate::walls::Wall;
+use crate::walls::WallSphere;
 
 /// Weight of a weighted point (radius squared, as the triangulation was given it).
 #[inline]
@@ -90,7 +90,7 @@ pub(crate) fn facet_roles(f: &[CellVertex; 3]) -> FacetRoles {
     r
 }
 
-pub(crate) fn wall_of(v: &CellVertex) -> Wall {
+pub(crate) fn wall_of(v: &CellVertex) -> WallSphere {
     match v {
         CellVertex::Wall(w) => *w,
         CellVertex::Sphere { .. } => unreachable!("facet role says wall"),
@@ -100,7 +100,7 @@ pub(crate) fn wall_of(v: &CellVertex) -> Wall {
 /// `p` with its coordinate along the wall's axis replaced by the wall plane (the projection
 /// of a sphere centre on the wall).
 #[inline]
-pub(crate) fn project(p: &Vec3, w: &Wall) -> Vec3 {
+pub(crate) fn project(p: &Vec3, w: &WallSphere) -> Vec3 {
     let mut q = *p;
     q[w.axis] = w.plane;
     q
@@ -330,7 +330,7 @@ pub fn facet_geometry_yade(
 mod tests {
     use super::*;
     use crate::packing::Aabb;
-    use crate::walls::Walls;
+    use crate::walls::WallSpheres;
     use approx::assert_relative_eq;
     use std::f64::consts::PI;
 
@@ -420,7 +420,7 @@ mod tests {
             min: [0.0; 3],
             max: [1.0; 3],
         };
-        let w = Walls::yade(&b);
+        let w = WallSpheres::yade(&b);
         let s1 = sphere([0.2, 0.3, 0.4], 0.1);
         let s2 = sphere([0.6, 0.5, 0.4], 0.1);
         let ymin = CellVertex::Wall(w.0[2]);

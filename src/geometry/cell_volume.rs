@@ -5,7 +5,7 @@ use super::solid_angle::{solid_angle, solid_angle_yade};
 use super::vec3::{cross, dot_eigen, sub, Vec3};
 use super::CellVertex;
 use crate::profile::WallVolumeConstants;
-use crate::walls::Wall;
+use crate::walls::WallSphere;
 
 /// Yade's `Network::ONE_THIRD`.
 const ONE_THIRD: f64 = 1.0 / 3.0;
@@ -27,7 +27,7 @@ pub fn cell_volume(v: &[CellVertex; 4], constants: WallVolumeConstants) -> f64 {
         WallVolumeConstants::Exact => (1.0 / 3.0, 1.0 / 3.0),
     };
     let mut spheres: [Vec3; 4] = [[0.0; 3]; 4];
-    let mut walls: [Option<Wall>; 4] = [None; 4];
+    let mut walls: [Option<WallSphere>; 4] = [None; 4];
     let (mut ns, mut nw) = (0, 0);
     for x in v {
         match x {
@@ -124,7 +124,7 @@ pub fn solid_volume_exact(v: &[CellVertex; 4]) -> f64 {
 mod tests {
     use super::*;
     use crate::packing::Aabb;
-    use crate::walls::Walls;
+    use crate::walls::WallSpheres;
     use approx::assert_relative_eq;
 
     fn sphere(c: Vec3, r: f64) -> CellVertex {
@@ -160,7 +160,7 @@ mod tests {
             min: [0.0; 3],
             max: [1.0; 3],
         };
-        let w = Walls::yade(&b);
+        let w = WallSpheres::yade(&b);
         // Triangle in a plane y = const above the ymin wall (y = 0): heights 0.2, 0.4, 0.6.
         let v = [
             sphere([0.1, 0.2, 0.1], 0.05),
@@ -189,7 +189,7 @@ mod tests {
             min: [0.0; 3],
             max: [1.0; 3],
         };
-        let w = Walls::yade(&b);
+        let w = WallSpheres::yade(&b);
         let v = [
             CellVertex::Wall(w.0[0]),
             CellVertex::Wall(w.0[2]),

@@ -75,7 +75,7 @@ use super::inscribed_circle::inscribed_radius_yade;
 use super::msp::MspBranch;
 use super::vec3::{dot, norm, scale, sub};
 use super::CellVertex;
-use crate::walls::Wall;
+use crate::walls::WallSphere;
 
 /// A closed throat: radius 0, never invaded.
 const CLOSED: ExactMsp = ExactMsp {
@@ -203,7 +203,7 @@ impl TwoWallSection {
 }
 
 /// Height of a point above a wall plane (positive inside the box).
-fn height(w: &Wall, p: &[f64; 3]) -> f64 {
+fn height(w: &WallSphere, p: &[f64; 3]) -> f64 {
     w.inward * (p[w.axis] - w.plane)
 }
 

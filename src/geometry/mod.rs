@@ -27,19 +27,23 @@ pub mod vec3;
 
 pub use vec3::Vec3;
 
-use crate::walls::Wall;
+use crate::walls::WallSphere;
 
 /// A vertex of a cell: a real sphere or one of the six walls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CellVertex {
     Sphere { center: Vec3, radius: f64 },
-    Wall(Wall),
+    Wall(WallSphere),
 }
 
 impl CellVertex {
     /// Vertex `id` of a network of `packing` in the box of `walls`: sphere `id` for
     /// `id < N`, wall `id − N` otherwise.
-    pub fn of(id: u32, packing: &crate::packing::Packing, walls: &crate::walls::Walls) -> Self {
+    pub fn of(
+        id: u32,
+        packing: &crate::packing::Packing,
+        walls: &crate::walls::WallSpheres,
+    ) -> Self {
         let id = id as usize;
         let n = packing.len();
         if id >= n {

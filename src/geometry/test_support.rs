@@ -1,7 +1,7 @@
 //! Shared helpers of the exact-kernel tests: vertices and a small deterministic generator.
 
 use super::{CellVertex, Vec3};
-use crate::walls::Wall;
+use crate::walls::WallSphere;
 
 pub(crate) fn sphere(c: Vec3, r: f64) -> CellVertex {
     CellVertex::Sphere {
@@ -14,7 +14,7 @@ pub(crate) fn sphere(c: Vec3, r: f64) -> CellVertex {
 pub(crate) fn wall_far(axis: usize, inward: f64, plane: f64, mid: Vec3, far: f64) -> CellVertex {
     let mut center = mid;
     center[axis] = plane - inward * far;
-    CellVertex::Wall(Wall {
+    CellVertex::Wall(WallSphere {
         axis,
         inward,
         plane,
@@ -49,7 +49,7 @@ pub(crate) fn scaled(v: &CellVertex, s: f64) -> CellVertex {
         CellVertex::Sphere { center, radius } => {
             sphere([center[0] * s, center[1] * s, center[2] * s], radius * s)
         }
-        CellVertex::Wall(w) => CellVertex::Wall(Wall {
+        CellVertex::Wall(w) => CellVertex::Wall(WallSphere {
             plane: w.plane * s,
             center: [w.center[0] * s, w.center[1] * s, w.center[2] * s],
             radius: w.radius * s,

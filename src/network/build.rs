@@ -14,7 +14,7 @@ use crate::profile::{
     BodyRadiusMethod, MspSolver, NetworkOptions, SolidVolumeMethod, WallThroatMethod,
 };
 use crate::triangulation::{regular_triangulation, TriangulationError, INFINITE};
-use crate::walls::Walls;
+use crate::walls::WallSpheres;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -32,7 +32,7 @@ pub enum NetworkError {
 /// Builds the network of `packing` in the box `bbox` (the spheres' extents when `None`, as
 /// Yade's `boundaryUseMaxMin`).
 ///
-/// The six walls are Yade's fictitious spheres ([`Walls::yade`]); they are inserted before the
+/// The six walls are Yade's fictitious spheres ([`WallSpheres::yade`]); they are inserted before the
 /// spheres, then the spheres in file order, one by one, as Yade does, so the cell order and the
 /// vertex order inside each cell are Yade's. Body radii are computed only when
 /// `with_body_radius` (the drainage body criterion needs them); otherwise they are NaN.
@@ -48,7 +48,7 @@ pub fn build_network(
     }
     let n = packing.len();
     let bbox = bbox.unwrap_or_else(|| packing.extents());
-    let walls = Walls::yade(&bbox);
+    let walls = WallSpheres::yade(&bbox);
     let mut timings = NetworkTimings::default();
 
     let t0 = Instant::now();

@@ -12,7 +12,7 @@ mod drainage_input;
 pub use build::{build_network, NetworkError};
 
 use crate::profile::NetworkOptions;
-use crate::walls::Walls;
+use crate::walls::WallSpheres;
 use serde::{Deserialize, Serialize};
 
 /// Facet `j` of a cell is the triangle opposite vertex `j`, with its vertices in this order
@@ -98,7 +98,7 @@ pub struct NetworkTimings {
 pub struct PoreNetwork {
     /// Number of real spheres N; wall k has vertex id N + k.
     pub n_spheres: usize,
-    pub walls: Option<Walls>,
+    pub walls: Option<WallSpheres>,
     pub options: Option<NetworkOptions>,
     pub reservoir_faces: ReservoirFaces,
     /// Spheres that are not vertices of the triangulation.
