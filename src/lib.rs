@@ -5,6 +5,7 @@
 //! The pipeline runs one way: packing → triangulation → network → drainage → forces → DEM →
 //! output; `compare` puts two results directories side by side.
 
+pub mod check;
 pub mod compare;
 pub mod coupling;
 pub mod dem;

@@ -418,7 +418,7 @@ fn parse_psd(text: &str, by_number: bool) -> anyhow::Result<twophase::pack::Psd>
 }
 
 fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
-    use twophase::pack::{generate_packing, GenerateParams, PackingTarget};
+    use twophase::pack::{GenerateParams, PackingTarget};
     let mut p = GenerateParams {
         n: a.n,
         seed: a.seed,
@@ -439,56 +439,26 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     if let Some(f) = a.friction {
         p.initial_friction_deg = Some(f);
     }
-    // a packing that misses its porosity target is still written (and the exit code is 1)
-    let (packing, report, missed) = match generate_packing(&p) {
-        Ok((packing, report)) => (packing, report, None),
-        Err(twophase::pack::GenerateError::PorosityUnreachable {
-            target,
-            achieved,
-            result,
-            ..
-        }) => {
-            let (packing, report) = *result;
-            (packing, report, Some((target, achieved)))
+    let run = twophase::pipeline::pack_job(&p, &a.out, a.report.as_deref()).map_err(|e| {
+        // the generator's parameters that came from flags are named as flags
+        match e {
+            twophase::pipeline::JobError::Param(mut pe) => {
+                for (field, flag) in [
+                    ("n", "--n"),
+                    ("porosity", "--porosity"),
+                    ("confining_stress", "--stress"),
+                    ("initial_friction_deg", "--friction"),
+                ] {
+                    if pe.key == field {
+                        pe.key = flag.to_string();
+                    }
+                }
+                anyhow::anyhow!("{pe}")
+            }
+            other => other.into(),
         }
-        Err(e) => return Err(e.into()),
-    };
-    let header = format!(
-        "twophase {} pack: n={} seed={} porosity={:.6} mean_stress={:.6e}",
-        env!("CARGO_PKG_VERSION"),
-        report.n,
-        report.seed,
-        report.porosity,
-        report.mean_stress
-    );
-    twophase::packing::write_packing(&a.out, &packing, &header)?;
-    let report_path = a.report.clone().unwrap_or_else(|| {
-        a.out
-            .parent()
-            .map(|d| d.join("run.json"))
-            .unwrap_or_else(|| PathBuf::from("run.json"))
-    });
-    let json = serde_json::json!({
-        "program": "twophase",
-        "version": env!("CARGO_PKG_VERSION"),
-        "stage": "pack",
-        "command": twophase::output::command_line(),
-        "date": twophase::output::utc_now(),
-        "packing": a.out.display().to_string(),
-        "porosity": report.porosity,
-        "target_reached": missed.is_none(),
-        "mean_stress": report.mean_stress,
-        "unbalanced_force": report.unbalanced_force,
-        "iterations": report.iterations,
-        "seconds": report.seconds,
-        "psd": report.psd,
-        "report": report,
-        "params": p,
-    });
-    twophase::output::write_atomic(
-        &report_path,
-        serde_json::to_string_pretty(&json)?.as_bytes(),
-    )?;
+    })?;
+    let (report, missed, report_path) = (&run.report, run.missed, &run.report_path);
     println!(
         "{} spheres, porosity {:.4}, mean stress {:.4e} Pa, unbalanced {:.2e}, {} iterations, {:.1} s",
         report.n,

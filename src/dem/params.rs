@@ -25,10 +25,9 @@ pub struct DemParams {
     pub skin_factor: f64,
     /// Use rayon for forces and integration from this many spheres up. The parallel path
     /// adds every body's contact forces in the same order as the serial path, so both give
-    /// the same bits on any number of threads and the threshold only changes the speed. On
-    /// the 2-core machines of this project (2026-12-17, four-lane contact law): 1k spheres
-    /// 0.061 ms serial vs 0.064 ms on 2 threads (wake-ups cost what they save), 5k 0.332 ms
-    /// vs 0.229 ms.
+    /// the same bits on any number of threads and the threshold only changes the speed: below
+    /// a few thousand spheres the threads' wake-ups cost what they save (`make bench` times
+    /// both paths).
     pub parallel_min_spheres: usize,
 }
 

@@ -11,12 +11,14 @@
 //! what they did in `run.json` (one builder, [`record`]).
 
 mod figures;
+mod pack;
 mod plan;
 mod record;
 mod report;
 mod simulate;
 mod stage;
 
+pub use pack::{pack_job, report_path, PackRun};
 pub use plan::Plan;
 pub use simulate::{simulate, Simulation, SimulationError};
 
@@ -69,6 +71,10 @@ pub enum JobError {
     Table(#[from] TableError),
     #[error(transparent)]
     Write(#[from] WriteError),
+    #[error("{0}")]
+    Param(crate::check::ParamError),
+    #[error(transparent)]
+    Pack(crate::pack::GenerateError),
 }
 
 /// What a network job did.

@@ -79,6 +79,11 @@ pub enum SceneError {
     },
     #[error("--set {arg}: {message}")]
     Override { arg: String, message: String },
+    #[error("{file}: {error}")]
+    Param {
+        file: PathBuf,
+        error: crate::check::ParamError,
+    },
 }
 
 /// Which profiles a scene runs.
@@ -535,6 +540,15 @@ impl Scene {
                     None => e,
                 }
             }
+            SceneError::Param { error, .. } => {
+                match overrides::culprit(overrides, &error.key, &error.to_string()) {
+                    Some(o) => SceneError::Override {
+                        arg: o.arg.clone(),
+                        message: error.to_string(),
+                    },
+                    None => e,
+                }
+            }
             _ => e,
         })?;
         Ok(scene)
@@ -596,6 +610,12 @@ impl Scene {
                     format!("{t} must be a finite number ≥ 0"),
                 ));
             }
+        }
+        if let Some(d) = &self.deformation {
+            d.check("deformation").map_err(|error| SceneError::Param {
+                file: file.to_path_buf(),
+                error,
+            })?;
         }
         if self.deformation.is_some() && self.schedule.spec == ScheduleSpec::Events {
             return Err(invalid(
