@@ -20,5 +20,6 @@ pub mod packing;
 pub mod pipeline;
 pub mod profile;
 pub mod scene;
+pub mod study;
 pub mod triangulation;
 pub mod walls;

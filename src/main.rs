@@ -29,6 +29,9 @@ enum Commands {
     /// Quasi-static primary drainage of a packing (the short form of a scene) or of a generic
     /// pore network (pores.csv + throats.csv, OpenPNM-style arrays).
     Drain(DrainArgs),
+    /// Measure what settings cost and lose: the scene run once per value of each varied key
+    /// (and a reference setting), each run's time and its error against the reference.
+    Study(StudyArgs),
     /// Compare two results directories and report their agreement.
     ///
     /// Exit code 0: every gated tolerance holds (or nothing is gated); 1: a tolerance fails;
@@ -150,6 +153,41 @@ struct DrainArgs {
 }
 
 #[derive(Args)]
+#[command(group(ArgGroup::new("what").required(true).args(["scene", "collect"])))]
+struct StudyArgs {
+    /// The scene file.
+    scene: Option<PathBuf>,
+    /// A varied key and its values, `KEY=V1,V2,...` (scene keys as for `run --set`; `packing`;
+    /// `pack.n`, `pack.seed`, ... generate packings with `twophase pack`). Repeatable.
+    #[arg(long = "vary", value_name = "KEY=V1,V2,...")]
+    vary: Vec<String>,
+    /// Every combination of the varied values (default: one key at a time).
+    #[arg(long)]
+    grid: bool,
+    /// The reference setting, `KEY=V,KEY=V` (default: each key at its tightest value where
+    /// that is known — the smallest pc step or tolerance, the largest check interval, ... —
+    /// else the scene's own).
+    #[arg(long, value_name = "KEY=V,...")]
+    reference: Option<String>,
+    /// Override a scene key in every run (as `run --set`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<Override>,
+    /// The study directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Runs at once on this machine.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Write the runs as shell commands (one line per run) to this file instead of running
+    /// them; `twophase study --collect DIR` then builds the tables.
+    #[arg(long, value_name = "FILE")]
+    plan: Option<PathBuf>,
+    /// Build study.csv, study.md and the figure from the finished runs of DIR.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["vary", "grid", "reference", "plan", "jobs"])]
+    collect: Option<PathBuf>,
+}
+
+#[derive(Args)]
 struct CompareArgs {
     /// The first results directory (the reference for strain tolerances relative to A).
     a: PathBuf,
@@ -183,6 +221,7 @@ fn main() -> ExitCode {
             (None, None) => unreachable!("clap requires one input"),
         },
         Commands::Compare(args) => compare(args),
+        Commands::Study(args) => study(args),
         Commands::Pack(args) => pack(args),
     };
     match result {
@@ -368,6 +407,88 @@ fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
         run.drainage_s,
     );
     Ok(ExitCode::SUCCESS)
+}
+
+fn study(a: &StudyArgs) -> anyhow::Result<ExitCode> {
+    use twophase::study;
+    if let Some(dir) = &a.collect {
+        let plan = study::read_manifest(dir)?;
+        let rows = study::write_outputs(&plan, dir)?;
+        print_study(dir, &rows);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let scene = a
+        .scene
+        .as_ref()
+        .expect("clap requires the scene or --collect");
+    let out = a
+        .out
+        .clone()
+        .ok_or_else(|| anyhow::anyhow!("--out: the study directory is required"))?;
+    let knobs = a
+        .vary
+        .iter()
+        .map(|v| study::parse_knob(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let reference = match &a.reference {
+        None => Vec::new(),
+        Some(text) => study::split_values(text)
+            .into_iter()
+            .map(|kv| {
+                kv.split_once('=')
+                    .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                    .ok_or_else(|| anyhow::anyhow!("--reference {kv:?}: expected KEY=VALUE"))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?,
+    };
+    let sets: Vec<String> = a.set.iter().map(|o| o.arg.clone()).collect();
+    let values = study::scene_values(scene, &a.set)?;
+    let plan = study::StudyPlan::new(scene, &sets, knobs, a.grid, &reference, &values)?;
+    study::check(&plan)?;
+    study::write_manifest(&plan, &out)?;
+    let exe = std::env::current_exe()?.display().to_string();
+    if let Some(file) = &a.plan {
+        twophase::output::write_atomic(file, study::plan_lines(&plan, &out, &exe).as_bytes())
+            .with_context(|| format!("{}: cannot write the plan", file.display()))?;
+        println!(
+            "{} runs in {}; run them, then `twophase study --collect {}`",
+            plan.runs.len(),
+            file.display(),
+            out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let logs = study::execute(&plan, &out, a.jobs, &exe)?;
+    let rows = study::write_outputs(&plan, &out)?;
+    print_study(&out, &rows);
+    let failed = logs.iter().filter(|l| !l.ok).count();
+    if failed > 0 {
+        eprintln!(
+            "twophase: {failed} of {} runs failed (see study.md)",
+            logs.len()
+        );
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_study(dir: &Path, rows: &[twophase::study::StudyRow]) {
+    for r in rows {
+        println!(
+            "{}={}{}: {}{}",
+            r.run.knob,
+            r.run.value,
+            r.profile
+                .as_ref()
+                .map_or(String::new(), |p| format!(" ({p})")),
+            r.status,
+            r.wall_s.map_or(String::new(), |t| format!(", {t:.2} s"))
+        );
+    }
+    println!(
+        "wrote {0}/study.csv, {0}/study.md, {0}/pareto.png",
+        dir.display()
+    );
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {

@@ -137,32 +137,53 @@ pub(crate) fn check_schedules(a: &WrcTable, b: &WrcTable) -> Result<(), CompareE
     Ok(())
 }
 
-/// `b`'s curve read at `a`'s steps, for schedules that differ: at each pc of `a`, the state
-/// of `b`'s last step at or below it (quasi-static: nothing moves between steps), or the
-/// saturated start (sw 1, strain 0) before `b`'s first step. Rows take `a`'s step, pc and
-/// pc_norm.
+/// `b`'s curve read at `a`'s steps, for schedules that differ: at each pc of `a`, `b`'s values
+/// interpolated linearly in pc between its two steps around it (its own values where a step
+/// has that pc; the counts of drained and trapped pores those of its last step at or below);
+/// from the saturated start (sw 1, strain 0) before `b`'s first step; `b`'s last values past
+/// its last step. Rows take `a`'s step, pc and pc_norm.
 pub(crate) fn resample(b: &WrcTable, onto: &WrcTable) -> Result<WrcTable, CompareError> {
     let mut own: Vec<&WrcRow> = b.rows.rows.iter().collect();
     own.sort_by_key(|r| r.step);
     let mut at: Vec<&WrcRow> = onto.rows.rows.iter().collect();
     at.sort_by_key(|r| r.step);
+    let start = |a: &WrcRow| WrcRow {
+        step: a.step,
+        line: 0,
+        pc: 0.0,
+        pc_norm: 0.0,
+        sw: 1.0,
+        n_drained: 0,
+        n_trapped: 0,
+        strain_yy: b.has_strain.then_some(0.0),
+        extras: vec![f64::NAN; b.extra_names.len()],
+    };
+    let lerp = |x: f64, y: f64, t: f64| x + t * (y - x);
     let rows = at
         .iter()
         .map(|a| {
             let reached = own.partition_point(|r| r.pc <= a.pc * (1.0 + SCHEDULE_REL));
-            let mut row = match reached.checked_sub(1) {
+            let lo = match reached.checked_sub(1) {
                 Some(k) => own[k].clone(),
-                None => WrcRow {
-                    step: a.step,
-                    line: 0,
-                    pc: a.pc,
-                    pc_norm: a.pc_norm,
-                    sw: 1.0,
-                    n_drained: 0,
-                    n_trapped: 0,
-                    strain_yy: b.has_strain.then_some(0.0),
-                    extras: vec![f64::NAN; b.extra_names.len()],
-                },
+                None => start(a),
+            };
+            let exact = reached > 0 && relative_difference(lo.pc, a.pc).0 <= SCHEDULE_REL;
+            let mut row = match own.get(reached) {
+                Some(hi) if !exact && hi.pc > lo.pc => {
+                    let t = (a.pc - lo.pc) / (hi.pc - lo.pc);
+                    WrcRow {
+                        sw: lerp(lo.sw, hi.sw, t),
+                        strain_yy: lo.strain_yy.zip(hi.strain_yy).map(|(x, y)| lerp(x, y, t)),
+                        extras: lo
+                            .extras
+                            .iter()
+                            .zip(&hi.extras)
+                            .map(|(x, y)| lerp(*x, *y, t))
+                            .collect(),
+                        ..lo
+                    }
+                }
+                _ => lo,
             };
             (row.step, row.pc, row.pc_norm) = (a.step, a.pc, a.pc_norm);
             row

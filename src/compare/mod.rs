@@ -76,8 +76,8 @@ fn read_both<T: Send>(
 pub struct Options {
     /// A contract file present on one side only is a failed check (not only a note).
     pub same_files: bool,
-    /// When the pc schedules differ, read B at A's steps ([`drainage`'s resampling: B's last
-    /// step at or below each pc of A) instead of failing; pore states move to the first step of
+    /// When the pc schedules differ, read B at A's steps (B interpolated linearly in pc between
+    /// its steps around each pc of A) instead of failing; pore states move to the first step of
     /// A that reaches their pc.
     pub resample: bool,
 }
@@ -189,8 +189,8 @@ pub fn compare_dirs_with(
         let mut section = drainage::compare_wrc(&wa, wb_read, tolerances);
         if resampled.is_some() {
             section.notes.push(Note::new(format!(
-                "the pc schedules differ ({} steps in A, {} in B): B is read at A's steps, each \
-                 at B's last step at or below A's pc",
+                "the pc schedules differ ({} steps in A, {} in B): B is read at A's steps, \
+                 interpolated linearly in pc between its own steps",
                 wa.rows.rows.len(),
                 wb.rows.rows.len()
             )));
@@ -403,8 +403,17 @@ mod tests {
             .iter()
             .find(|r| r.quantity == "sw")
             .unwrap();
-        // at A's pc 1, 2, 3 B is at 1, 0.5, 0.25
+        // at A's pc 1, 2, 3 B has steps: 1, 0.5, 0.25
         assert_eq!(sw.max, Some(0.25 - 0.2));
         assert_eq!(sw.matched, 3);
+        // between B's steps, B is interpolated: A at pc 1.25 reads B halfway from 1 to 0.8
+        let a2 = dir_with(&[("wrc.csv", &format!("{h}0,1.25,1.25,0.9,0,0\n"))]);
+        let r = compare_dirs_with(a2.path(), b.path(), None, &options).unwrap();
+        let sw = r.sections[0]
+            .rows
+            .iter()
+            .find(|r| r.quantity == "sw")
+            .unwrap();
+        assert!((sw.max.unwrap()).abs() < 1e-15, "{:?}", sw.max);
     }
 }

@@ -355,6 +355,156 @@ where
     Ok(())
 }
 
+/// One labelled point series of a scatter panel.
+pub struct Series {
+    pub label: String,
+    /// (x, y, label) per point.
+    pub points: Vec<(f64, f64, String)>,
+}
+
+/// A log-log scatter panel: labelled points, one colour per series.
+pub struct Scatter<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub series: &'a [Series],
+}
+
+/// Draws log-log scatter panels side by side (at most three per row) into `stem.png` and
+/// `stem.svg`. Points with a coordinate ≤ 0 or non-finite cannot be drawn on log axes and are
+/// left out; returns both paths.
+pub fn draw_scatter(stem: &Path, panels: &[Scatter]) -> Result<[PathBuf; 2], PlotError> {
+    ensure_font()?;
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    let cols = panels.len().clamp(1, 3);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let size = (620 * cols as u32, 480 * rows as u32);
+    let err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: Box<dyn std::error::Error>| PlotError::Draw {
+            path: path.clone(),
+            msg: e.to_string(),
+        }
+    };
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&png)(Box::new(e)))?;
+        for (panel, area) in panels.iter().zip(root.split_evenly((rows, cols)).iter()) {
+            scatter_on(area, panel).map_err(err(&png))?;
+        }
+        root.present().map_err(|e| err(&png)(Box::new(e)))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&svg)(Box::new(e)))?;
+        for (panel, area) in panels.iter().zip(root.split_evenly((rows, cols)).iter()) {
+            scatter_on(area, panel).map_err(err(&svg))?;
+        }
+        root.present().map_err(|e| err(&svg)(Box::new(e)))?;
+    }
+    Ok([png, svg])
+}
+
+fn scatter_on<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    panel: &Scatter,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    // log10 of the drawable points
+    let logs: Vec<Vec<(f64, f64, &str)>> = panel
+        .series
+        .iter()
+        .map(|s| {
+            s.points
+                .iter()
+                .filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite())
+                .map(|p| (p.0.log10(), p.1.log10(), p.2.as_str()))
+                .collect()
+        })
+        .collect();
+    let all: Vec<(f64, f64)> = logs.iter().flatten().map(|p| (p.0, p.1)).collect();
+    let span = |get: fn(&(f64, f64)) -> f64| {
+        let lo = all.iter().map(get).fold(f64::INFINITY, f64::min);
+        let hi = all.iter().map(get).fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() {
+            (lo.floor() - 0.1, (hi.ceil() + 0.1).max(lo.floor() + 1.0))
+        } else {
+            (0.0, 1.0)
+        }
+    };
+    let (x0, x1) = span(|p| p.0);
+    let (y0, y1) = span(|p| p.1);
+    let mut chart = ChartBuilder::on(root)
+        .caption(panel.title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    // ticks at log10 positions, labelled with their value
+    let power = |v: &f64| {
+        let x = 10f64.powf(*v);
+        if (v - v.round()).abs() < 1e-9 {
+            format!("1e{}", v.round() as i64)
+        } else if (1e-3..1e4).contains(&x) {
+            format!("{x:.3}")
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string()
+        } else {
+            format!("{x:.1e}")
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_labels(((x1 - x0).ceil() as usize + 1).max(2))
+        .y_labels(((y1 - y0).ceil() as usize + 1).max(2))
+        .x_label_formatter(&power)
+        .y_label_formatter(&power)
+        .x_desc(panel.x_label)
+        .y_desc(panel.y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()?;
+    let palette = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(140, 86, 75),
+    ];
+    for (i, (s, pts)) in panel.series.iter().zip(&logs).enumerate() {
+        if pts.is_empty() {
+            continue; // nothing drawable (e.g. the reference, at zero error)
+        }
+        let color = palette[i % palette.len()];
+        chart
+            .draw_series(
+                pts.iter()
+                    .map(|p| Circle::new((p.0, p.1), 4, color.filled())),
+            )?
+            .label(&s.label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        chart.draw_series(pts.iter().map(|p| {
+            Text::new(
+                p.2.to_string(),
+                (p.0, p.1),
+                ("sans-serif", 13).into_font().color(&color),
+            )
+        }))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

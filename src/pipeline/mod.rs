@@ -154,6 +154,8 @@ pub struct ProfileRun {
     pub forces_s: Option<(f64, f64)>,
     /// The skeleton's response, when the scene has a deformation.
     pub coupled: Option<CoupledOutcome>,
+    /// Wall-clock time of the whole profile (network, drainage, forces, DEM), seconds.
+    pub profile_s: f64,
 }
 
 impl ProfileRun {

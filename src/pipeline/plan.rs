@@ -117,6 +117,7 @@ impl<'a> Plan<'a> {
 
     /// Runs `profile` (its results go to `out/<prefix>`).
     pub fn run_profile(&self, profile: Profile, out: &Path) -> Result<ProfileRun, JobError> {
+        let start = Instant::now();
         let method = self.method(profile);
         let force_steps = self.force_steps();
         let sim = match &self.scene.deformation {
@@ -165,6 +166,7 @@ impl<'a> Plan<'a> {
             forces: sim.forces,
             forces_s: sim.forces_s,
             coupled: sim.coupled,
+            profile_s: start.elapsed().as_secs_f64(),
         })
     }
 }

@@ -168,7 +168,8 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
                 .with("read_s", plan.read_s)
                 .with("drainage_s", run.drainage_s)
                 .with("forces_precompute_s", run.forces_s.map(|t| t.0))
-                .with("forces_evaluate_s", run.forces_s.map(|t| t.1)),
+                .with("forces_evaluate_s", run.forces_s.map(|t| t.1))
+                .with("profile_s", run.profile_s),
         )
         .set(
             "forces",
