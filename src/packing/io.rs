@@ -2,7 +2,7 @@
 
 use super::Packing;
 use nalgebra::Vector3;
-use std::collections::HashMap;
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -97,104 +97,199 @@ pub fn read_packing(path: &Path) -> Result<(Packing, Vec<PackingWarning>), Packi
     parse_packing(&text, path)
 }
 
+/// A line's fault, before the file name is attached.
+enum LineFault {
+    Columns { found: usize, text: String },
+    Parse { column: usize, value: String },
+    NonFinite { column: usize, value: String },
+    NonPositiveRadius { value: String },
+}
+
+impl LineFault {
+    fn at(self, file: &Path, line: usize) -> PackingError {
+        let file = file.to_path_buf();
+        match self {
+            LineFault::Columns { found, text } => PackingError::Columns {
+                file,
+                line,
+                found,
+                text,
+            },
+            LineFault::Parse { column, value } => PackingError::Parse {
+                file,
+                line,
+                column,
+                value,
+            },
+            LineFault::NonFinite { column, value } => PackingError::NonFinite {
+                file,
+                line,
+                column,
+                value,
+            },
+            LineFault::NonPositiveRadius { value } => {
+                PackingError::NonPositiveRadius { file, line, value }
+            }
+        }
+    }
+}
+
+/// The spheres of one run of whole lines, and where it stopped.
+#[derive(Default)]
+struct Chunk {
+    centers: Vec<Vector3<f64>>,
+    radii: Vec<f64>,
+    /// 0-based line index within the chunk of each sphere.
+    lines: Vec<u32>,
+    /// Lines in the chunk (as `str::lines` counts them).
+    n_lines: usize,
+    /// The first faulty line (0-based within the chunk) and its fault.
+    fault: Option<(usize, LineFault)>,
+}
+
+/// Parses one sphere line (`None` for a blank or comment line).
+fn parse_line(raw: &str) -> Result<Option<[f64; 4]>, LineFault> {
+    let content = raw.trim();
+    if content.is_empty() || content.starts_with('#') {
+        return Ok(None);
+    }
+    let mut fields = [""; 4];
+    let mut found = 0;
+    for f in content.split_whitespace() {
+        if found < 4 {
+            fields[found] = f;
+        }
+        found += 1;
+    }
+    if found != 4 {
+        return Err(LineFault::Columns {
+            found,
+            text: content.to_string(),
+        });
+    }
+    let mut v = [0.0f64; 4];
+    for (k, field) in fields.iter().enumerate() {
+        let x: f64 = field.parse().map_err(|_| LineFault::Parse {
+            column: k + 1,
+            value: field.to_string(),
+        })?;
+        if !x.is_finite() {
+            return Err(LineFault::NonFinite {
+                column: k + 1,
+                value: field.to_string(),
+            });
+        }
+        v[k] = x;
+    }
+    if v[3] <= 0.0 {
+        return Err(LineFault::NonPositiveRadius {
+            value: fields[3].to_string(),
+        });
+    }
+    Ok(Some(v))
+}
+
+fn parse_chunk(text: &str) -> Chunk {
+    let mut chunk = Chunk::default();
+    let guess = text.len() / 64 + 1;
+    chunk.centers.reserve(guess);
+    chunk.radii.reserve(guess);
+    chunk.lines.reserve(guess);
+    for (index, raw) in text.lines().enumerate() {
+        chunk.n_lines = index + 1;
+        match parse_line(raw) {
+            Ok(None) => {}
+            Ok(Some(v)) => {
+                chunk.centers.push(Vector3::new(v[0], v[1], v[2]));
+                chunk.radii.push(v[3]);
+                chunk.lines.push(index as u32);
+            }
+            Err(fault) => {
+                chunk.fault = Some((index, fault));
+                break;
+            }
+        }
+    }
+    chunk
+}
+
+/// Splits `text` into about `n` runs of whole lines (each but the last ends with `\n`).
+fn line_chunks(text: &str, n: usize) -> Vec<&str> {
+    let bytes = text.as_bytes();
+    let target = (bytes.len() / n.max(1)).max(1);
+    let mut chunks = Vec::with_capacity(n + 1);
+    let mut start = 0;
+    while start < bytes.len() {
+        let mut end = (start + target).min(bytes.len());
+        while end < bytes.len() && bytes[end - 1] != b'\n' {
+            end += 1;
+        }
+        chunks.push(&text[start..end]);
+        start = end;
+    }
+    chunks
+}
+
 /// Parse and validate packing text; `file` names the source in error messages.
+///
+/// Runs of whole lines (about 1 MB each) are parsed in parallel and joined in file order; the
+/// first faulty line of the file is the one reported, as a line-by-line reader would.
 pub fn parse_packing(
     text: &str,
     file: &Path,
 ) -> Result<(Packing, Vec<PackingWarning>), PackingError> {
-    let file_buf = || file.to_path_buf();
-    let mut centers = Vec::new();
-    let mut radii = Vec::new();
-    let mut lines = Vec::new();
-    for (index, raw) in text.lines().enumerate() {
-        let line = index + 1;
-        let content = raw.trim();
-        if content.is_empty() || content.starts_with('#') {
-            continue;
+    parse_in_chunks(text, file, (text.len() >> 20).clamp(1, 256))
+}
+
+fn parse_in_chunks(
+    text: &str,
+    file: &Path,
+    n_chunks: usize,
+) -> Result<(Packing, Vec<PackingWarning>), PackingError> {
+    let pieces = line_chunks(text, n_chunks);
+    let chunks: Vec<Chunk> = pieces.into_par_iter().map(parse_chunk).collect();
+    let total: usize = chunks.iter().map(|c| c.radii.len()).sum();
+    let mut centers = Vec::with_capacity(total);
+    let mut radii = Vec::with_capacity(total);
+    let mut lines = Vec::with_capacity(total);
+    let mut base = 0usize;
+    for chunk in chunks {
+        if let Some((index, fault)) = chunk.fault {
+            return Err(fault.at(file, base + index + 1));
         }
-        let fields: Vec<&str> = content.split_whitespace().collect();
-        if fields.len() != 4 {
-            return Err(PackingError::Columns {
-                file: file_buf(),
-                line,
-                found: fields.len(),
-                text: content.to_string(),
-            });
-        }
-        let mut v = [0.0f64; 4];
-        for (k, field) in fields.iter().enumerate() {
-            let x: f64 = field.parse().map_err(|_| PackingError::Parse {
-                file: file_buf(),
-                line,
-                column: k + 1,
-                value: field.to_string(),
-            })?;
-            if !x.is_finite() {
-                return Err(PackingError::NonFinite {
-                    file: file_buf(),
-                    line,
-                    column: k + 1,
-                    value: field.to_string(),
-                });
-            }
-            v[k] = x;
-        }
-        if v[3] <= 0.0 {
-            return Err(PackingError::NonPositiveRadius {
-                file: file_buf(),
-                line,
-                value: fields[3].to_string(),
-            });
-        }
-        centers.push(Vector3::new(v[0], v[1], v[2]));
-        radii.push(v[3]);
-        lines.push(line);
+        centers.extend_from_slice(&chunk.centers);
+        radii.extend_from_slice(&chunk.radii);
+        lines.extend(chunk.lines.iter().map(|&l| base + l as usize + 1));
+        base += chunk.n_lines;
     }
     if centers.len() < 4 {
         return Err(PackingError::TooFew {
-            file: file_buf(),
+            file: file.to_path_buf(),
             found: centers.len(),
         });
     }
-    check_duplicates(&centers, &lines, file)?;
-    check_coplanar(&centers, &lines, file)?;
     let packing = Packing::new(centers, radii);
+    let pairs = close_pairs(&packing);
+    if let Some((first, later)) = pairs.duplicate {
+        let c = packing.centers[later];
+        return Err(PackingError::Duplicate {
+            file: file.to_path_buf(),
+            line: lines[later],
+            first_line: lines[first],
+            x: c.x,
+            y: c.y,
+            z: c.z,
+        });
+    }
+    check_coplanar(&packing.centers, &lines, file)?;
     let mut warnings = Vec::new();
-    let (count, max_relative) = overlapping_pairs(&packing);
-    if count > 0 {
+    if pairs.overlaps > 0 {
         warnings.push(PackingWarning::Overlaps {
-            count,
-            max_relative,
+            count: pairs.overlaps,
+            max_relative: pairs.max_relative,
         });
     }
     Ok((packing, warnings))
-}
-
-fn check_duplicates(
-    centers: &[Vector3<f64>],
-    lines: &[usize],
-    file: &Path,
-) -> Result<(), PackingError> {
-    // Bit patterns as keys: `-0.0` and `0.0` are the same point, so normalise the sign of zero.
-    let key = |c: &Vector3<f64>| -> [u64; 3] {
-        let b = |x: f64| if x == 0.0 { 0u64 } else { x.to_bits() };
-        [b(c.x), b(c.y), b(c.z)]
-    };
-    let mut seen: HashMap<[u64; 3], usize> = HashMap::with_capacity(centers.len());
-    for (i, c) in centers.iter().enumerate() {
-        if let Some(&first) = seen.get(&key(c)) {
-            return Err(PackingError::Duplicate {
-                file: file.to_path_buf(),
-                line: lines[i],
-                first_line: lines[first],
-                x: c.x,
-                y: c.y,
-                z: c.z,
-            });
-        }
-        seen.insert(key(c), i);
-    }
-    Ok(())
 }
 
 /// Rejects point sets whose affine hull is not 3-D. The test is relative: the largest distance
@@ -240,53 +335,143 @@ fn argmax(centers: &[Vector3<f64>], f: impl Fn(&Vector3<f64>) -> f64) -> (usize,
         )
 }
 
-/// Counts pairs with centre distance < r_i + r_j, in O(N) expected time with a uniform grid of
-/// cell size 2·r_max.
-pub(crate) fn overlapping_pairs(packing: &Packing) -> (usize, f64) {
+/// What one pass over the close pairs of a packing found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct ClosePairs {
+    /// Pairs with centre distance < r_i + r_j.
+    pub overlaps: usize,
+    /// The largest overlap divided by the smaller radius (0 without overlaps).
+    pub max_relative: f64,
+    /// Two spheres with the same centre, (first, later): `later` is the smallest index that
+    /// repeats an earlier centre, `first` the first sphere with that centre.
+    pub duplicate: Option<(usize, usize)>,
+}
+
+/// Counts pairs with centre distance < r_i + r_j and finds repeated centres, in O(N) expected
+/// time: the spheres are bucketed (counting sort) into a uniform grid of cells no smaller than
+/// 2·r_max (larger when the box is sparse, so the grid has at most ~8N cells) and copied in
+/// cell order, so each grid cell's spheres are contiguous; each grid cell is then compared with
+/// itself and its 13 "forward" neighbours (every neighbouring pair once), in parallel.
+pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
+    let n = packing.len();
     let (_, r_max) = packing.radius_range();
     let bbox = packing.extents();
-    let h = 2.0 * r_max;
-    let dims: [usize; 3] = std::array::from_fn(|a| {
-        (((bbox.max[a] - bbox.min[a]) / h).floor() as usize + 1).clamp(1, 1 << 20)
-    });
+    let ext = bbox.extent();
+    let mut h = 2.0 * r_max;
+    let dims_for = |h: f64| -> [usize; 3] {
+        std::array::from_fn(|a| ((ext[a] / h).floor() as usize + 1).clamp(1, 1 << 20))
+    };
+    let mut dims = dims_for(h);
+    while (dims[0] as f64) * (dims[1] as f64) * (dims[2] as f64) > 8.0 * n as f64 + 64.0 {
+        h *= 1.25;
+        dims = dims_for(h);
+    }
     let cell_of = |c: &Vector3<f64>| -> [usize; 3] {
         std::array::from_fn(|a| (((c[a] - bbox.min[a]) / h) as usize).min(dims[a] - 1))
     };
-    let mut grid: HashMap<[usize; 3], Vec<usize>> = HashMap::new();
-    for (i, c) in packing.centers.iter().enumerate() {
-        grid.entry(cell_of(c)).or_default().push(i);
+    let linear = |g: [usize; 3]| g[0] + dims[0] * (g[1] + dims[1] * g[2]);
+    let n_cells = dims[0] * dims[1] * dims[2];
+    let cells: Vec<u32> = packing
+        .centers
+        .par_iter()
+        .map(|c| linear(cell_of(c)) as u32)
+        .collect();
+    let mut start = vec![0u32; n_cells + 1];
+    for &c in &cells {
+        start[c as usize + 1] += 1;
     }
-    let mut count = 0;
-    let mut max_relative = 0.0f64;
-    for (i, ci) in packing.centers.iter().enumerate() {
-        let g = cell_of(ci);
-        for dx in -1i64..=1 {
-            for dy in -1i64..=1 {
-                for dz in -1i64..=1 {
-                    let n = [g[0] as i64 + dx, g[1] as i64 + dy, g[2] as i64 + dz];
-                    if n.iter().any(|&v| v < 0) {
-                        continue;
-                    }
-                    let key = [n[0] as usize, n[1] as usize, n[2] as usize];
-                    let Some(bucket) = grid.get(&key) else {
-                        continue;
-                    };
-                    for &j in bucket {
-                        if j <= i {
-                            continue;
-                        }
-                        let (ri, rj) = (packing.radii[i], packing.radii[j]);
-                        let d = (packing.centers[j] - ci).norm();
-                        if d < ri + rj {
-                            count += 1;
-                            max_relative = max_relative.max((ri + rj - d) / ri.min(rj));
-                        }
-                    }
-                }
+    for k in 0..n_cells {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    // x, y, z, r and the index, in grid-cell order (file order within a grid cell)
+    let mut order = vec![0u32; n];
+    for (i, &c) in cells.iter().enumerate() {
+        order[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    drop(fill);
+    drop(cells);
+    let gather =
+        |f: &dyn Fn(usize) -> f64| -> Vec<f64> { order.iter().map(|&i| f(i as usize)).collect() };
+    let xs = gather(&|i| packing.centers[i].x);
+    let ys = gather(&|i| packing.centers[i].y);
+    let zs = gather(&|i| packing.centers[i].z);
+    let rs = gather(&|i| packing.radii[i]);
+    // the 13 neighbour offsets after (0, 0, 0) in linear order
+    let forward: Vec<[i64; 3]> = (-1i64..=1)
+        .flat_map(|dz| (-1i64..=1).flat_map(move |dy| (-1i64..=1).map(move |dx| [dx, dy, dz])))
+        .filter(|d| (d[2], d[1], d[0]) > (0, 0, 0))
+        .collect();
+    // Sphere `a` against the sorted spheres `range`. d = |c_j − c_i| and r_i + r_j are symmetric
+    // in the pair, so its order matters only for naming a duplicate; the first test skips
+    // (cheaply, conservatively) the pairs clearly apart, the exact test follows.
+    let against = |acc: &mut ClosePairs, a: usize, range: std::ops::Range<usize>| {
+        let (xa, ya, za, ra) = (xs[a], ys[a], zs[a], rs[a]);
+        for b in range {
+            let s = ra + rs[b];
+            let (dx, dy, dz) = (xs[b] - xa, ys[b] - ya, zs[b] - za);
+            if dx * dx + dy * dy + dz * dz > s * s * (1.0 + 1e-9) {
+                continue;
+            }
+            let ca = Vector3::new(xa, ya, za);
+            let cb = Vector3::new(xs[b], ys[b], zs[b]);
+            if ca == cb {
+                let (i, j) = (order[a].min(order[b]), order[a].max(order[b]));
+                acc.duplicate = Some(earlier_duplicate(acc.duplicate, (i as usize, j as usize)));
+            }
+            let d = (cb - ca).norm();
+            if d < s {
+                acc.overlaps += 1;
+                acc.max_relative = acc.max_relative.max((s - d) / ra.min(rs[b]));
             }
         }
+    };
+    (0..n_cells)
+        .into_par_iter()
+        .with_min_len(64)
+        .fold(ClosePairs::default, |mut acc, k| {
+            let (lo, hi) = (start[k] as usize, start[k + 1] as usize);
+            if lo == hi {
+                return acc;
+            }
+            let g = [
+                k % dims[0],
+                (k / dims[0]) % dims[1],
+                k / (dims[0] * dims[1]),
+            ];
+            for a in lo..hi {
+                against(&mut acc, a, a + 1..hi);
+            }
+            for d in &forward {
+                let q = [g[0] as i64 + d[0], g[1] as i64 + d[1], g[2] as i64 + d[2]];
+                if (0..3).any(|a| q[a] < 0 || q[a] >= dims[a] as i64) {
+                    continue;
+                }
+                let m = linear([q[0] as usize, q[1] as usize, q[2] as usize]);
+                for a in lo..hi {
+                    against(&mut acc, a, start[m] as usize..start[m + 1] as usize);
+                }
+            }
+            acc
+        })
+        .reduce(ClosePairs::default, |a, b| ClosePairs {
+            overlaps: a.overlaps + b.overlaps,
+            max_relative: a.max_relative.max(b.max_relative),
+            duplicate: match (a.duplicate, b.duplicate) {
+                (x, Some(y)) => Some(earlier_duplicate(x, y)),
+                (x, None) => x,
+            },
+        })
+}
+
+/// Of two duplicate pairs (first, later), the one a line-by-line reader meets first: the
+/// smaller `later`, then the smaller `first`.
+fn earlier_duplicate(a: Option<(usize, usize)>, b: (usize, usize)) -> (usize, usize) {
+    match a {
+        Some(a) if (a.1, a.0) <= (b.1, b.0) => a,
+        _ => b,
     }
-    (count, max_relative)
 }
 
 /// Write a packing in the text format, with floats that read back exactly.
@@ -331,6 +516,74 @@ mod tests {
                 max_relative: (1.2 - 1.0) / 0.6
             }]
         );
+    }
+
+    /// A packing of `n` spheres on a jittered grid (some overlapping), with comments and blank
+    /// lines, CRLF line ends here and there.
+    fn grid_text(n: usize) -> String {
+        let mut s = String::from("# header\n");
+        for i in 0..n {
+            let (x, y, z) = ((i % 17) as f64, ((i / 17) % 13) as f64, (i / 221) as f64);
+            let r = 0.3 + 0.25 * ((i * 7919) % 101) as f64 / 101.0;
+            let end = if i % 5 == 0 { "\r\n" } else { "\n" };
+            s.push_str(&format!(
+                "{:?} {:?} {:?} {:?}{end}",
+                x + 1e-3 * (i % 3) as f64,
+                y,
+                z,
+                r
+            ));
+            if i % 97 == 0 {
+                s.push_str("\n# a comment\n");
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn chunked_parsing_equals_one_chunk() {
+        let text = grid_text(3000);
+        let one = parse_in_chunks(&text, Path::new("t"), 1).unwrap();
+        for n in [2, 7, 64, 1000] {
+            assert_eq!(
+                parse_in_chunks(&text, Path::new("t"), n).unwrap(),
+                one,
+                "{n} chunks"
+            );
+        }
+        assert!(!one.1.is_empty(), "the grid has overlaps");
+        // the first faulty line is reported whatever the chunking: two faults, lines far apart
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        lines[2500] = "1 2 3".into();
+        lines[400] = "1 2 x 4".into();
+        let bad = lines.join("\n");
+        for n in [1, 3, 50, 999] {
+            let e = parse_in_chunks(&bad, Path::new("t"), n).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                "t:401: column 3: cannot parse \"x\" as a number"
+            );
+        }
+        // duplicates: the first repeat in file order, named by both lines
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        lines[2000] = lines[10].clone();
+        lines[1500] = lines[1200].clone();
+        lines[2900] = lines[10].clone();
+        let dup = lines.join("\n");
+        for n in [1, 4, 333] {
+            let e = parse_in_chunks(&dup, Path::new("t"), n).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    PackingError::Duplicate {
+                        line: 1501,
+                        first_line: 1201,
+                        ..
+                    }
+                ),
+                "{n}: {e}"
+            );
+        }
     }
 
     #[test]
