@@ -7,12 +7,16 @@
 // interface: every entry point catches and reports through an error buffer.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Hidden_point_memory_policy.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <CGAL/version.h>
 
+#include <chrono>
 #include <cstdint>
+#include <memory>
+#include <stdexcept>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -31,19 +35,35 @@ struct VertexInfo {
     uint32_t id = NO_ID;
 };
 
+// The hidden-point store of a cell when hidden points are discarded. CGAL keeps a hidden point
+// only to re-insert it if a vertex is removed, and we never remove one (a hidden point stays
+// hidden as points are added), so nothing is stored and a cell is smaller than with std::list;
+// with Discard_hidden_points CGAL only asks for the end of an empty range. This does not change
+// the triangulation: keeping them costs re-locating each hidden point of every cell an
+// insertion destroys, and a point location reads the triangulation without changing it.
+struct NoHiddenPoints {
+    typedef const K::Weighted_point_3* iterator;
+    typedef const K::Weighted_point_3* const_iterator;
+    iterator end() const { return nullptr; }
+};
+
 typedef CGAL::Triangulation_vertex_base_with_info_3<VertexInfo, K, Vb0> Vb;
-typedef CGAL::Regular_triangulation_cell_base_3<K> Cb0;
-typedef CGAL::Triangulation_cell_base_with_info_3<int64_t, K, Cb0> Cb;
+typedef CGAL::Triangulation_cell_base_3<K> Cb00;
+typedef CGAL::Regular_triangulation_cell_base_3<K, Cb00, CGAL::Discard_hidden_points, NoHiddenPoints>
+    Cb0;
+typedef CGAL::Triangulation_cell_base_with_info_3<uint32_t, K, Cb0> Cb;
 typedef CGAL::Triangulation_data_structure_3<Vb, Cb> Tds;
 typedef CGAL::Regular_triangulation_3<K, Tds> Rt;
 typedef K::Point_3 Point;
 typedef K::Weighted_point_3 WPoint;
 
-struct Result {
-    int dimension = -1;
-    std::vector<uint32_t> cells;      // 4 vertex ids per finite cell, CGAL storage order
-    std::vector<int64_t> neighbors;   // 4 cell indices per finite cell, -1 = infinite cell
-    std::vector<uint32_t> vertex_ids; // ids of the finite vertices at the end
+// A triangulation being handed to Rust: made by tp_rt_build, read by tp_rt_fill, freed by
+// tp_rt_free.
+struct Handle {
+    Rt rt;
+    size_t n_finite_cells = 0;
+    size_t n_vertices = 0;
+    double build_s = 0;
 };
 
 // A uniform grid of the vertices inserted so far, to start each point location next to the new
@@ -130,38 +150,41 @@ const char* tp_cgal_version() { return CGAL_VERSION_STR; }
 
 // Builds the regular triangulation of n weighted points (xyz: 3n coordinates, w: n weights,
 // ids: n vertex ids; box: 6 numbers, the region where a grid of the inserted vertices speeds up
-// point location, or null). Returns an opaque handle, or null with a message in err.
+// point location, or null) and numbers its finite cells. Returns an opaque handle, or null
+// with a message in err.
 void* tp_rt_build(size_t n, const double* xyz, const double* w, const uint32_t* ids,
                   const double* box, char* err, size_t err_len) {
     try {
-        Rt rt;
-        HintGrid grid(n, xyz, box);
-        for (size_t i = 0; i < n; ++i) {
-            WPoint p(Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), w[i]);
-            Rt::Vertex_handle vh = rt.insert(p, grid.hint(rt, i));
-            if (vh == Rt::Vertex_handle()) continue;  // hidden at insertion
-            // An existing vertex returned for a repeated point keeps its id: the new point is
-            // the hidden one.
-            if (vh->info().id == NO_ID) vh->info().id = ids[i];
-            grid.record(i, vh);
-        }
-        Result* r = new Result();
-        r->dimension = rt.dimension();
-        int64_t k = 0;
-        for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c) c->info() = k++;
-        r->cells.reserve(4 * (size_t)k);
-        r->neighbors.reserve(4 * (size_t)k);
-        for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c) {
-            for (int j = 0; j < 4; ++j) r->cells.push_back(c->vertex(j)->info().id);
-            for (int j = 0; j < 4; ++j) {
-                Rt::Cell_handle nb = c->neighbor(j);
-                r->neighbors.push_back(rt.is_infinite(nb) ? -1 : nb->info());
+        auto t0 = std::chrono::steady_clock::now();
+        std::unique_ptr<Handle> h(new Handle());
+        Rt& rt = h->rt;
+        {
+            HintGrid grid(n, xyz, box);
+            for (size_t i = 0; i < n; ++i) {
+                WPoint p(Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), w[i]);
+                Rt::Vertex_handle vh = rt.insert(p, grid.hint(rt, i));
+                if (vh == Rt::Vertex_handle()) continue;  // hidden at insertion
+                // An existing vertex returned for a repeated point keeps its id: the new point
+                // is the hidden one.
+                if (vh->info().id == NO_ID) vh->info().id = ids[i];
+                grid.record(i, vh);
             }
         }
-        r->vertex_ids.reserve(rt.number_of_vertices());
-        for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
-            r->vertex_ids.push_back(v->info().id);
-        return r;
+        // Number the finite cells in storage order (the order of finite_cells_begin) and mark
+        // the infinite ones, so a neighbour's index is one read of its info.
+        uint32_t k = 0;
+        for (auto c = rt.tds().cells().begin(); c != rt.tds().cells().end(); ++c) {
+            if (rt.is_infinite(c)) {
+                c->info() = NO_ID;
+            } else {
+                if (k == NO_ID) throw std::length_error("more than 2^32 - 2 finite cells");
+                c->info() = k++;
+            }
+        }
+        h->n_finite_cells = k;
+        h->n_vertices = rt.number_of_vertices();
+        h->build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return h.release();
     } catch (const std::exception& e) {
         set_error(err, err_len, e.what());
     } catch (...) {
@@ -170,19 +193,38 @@ void* tp_rt_build(size_t n, const double* xyz, const double* w, const uint32_t* 
     return nullptr;
 }
 
-int tp_rt_dimension(const void* h) { return static_cast<const Result*>(h)->dimension; }
-size_t tp_rt_num_cells(const void* h) { return static_cast<const Result*>(h)->cells.size() / 4; }
-size_t tp_rt_num_vertices(const void* h) {
-    return static_cast<const Result*>(h)->vertex_ids.size();
+int tp_rt_dimension(const void* h) { return static_cast<const Handle*>(h)->rt.dimension(); }
+size_t tp_rt_num_cells(const void* h) { return static_cast<const Handle*>(h)->n_finite_cells; }
+size_t tp_rt_num_vertices(const void* h) { return static_cast<const Handle*>(h)->n_vertices; }
+double tp_rt_build_seconds(const void* h) { return static_cast<const Handle*>(h)->build_s; }
+
+// Writes the 4 vertex ids and the 4 neighbour indices (NO_ID: infinite) of every finite cell
+// in storage order, and the ids of the finite vertices. A cell's neighbours and vertices lie
+// anywhere in memory, so they are prefetched a few cells ahead of their use.
+void tp_rt_fill(const void* hv, uint32_t* cells, uint32_t* neighbors, uint32_t* vertex_ids) {
+    const Rt& rt = static_cast<const Handle*>(hv)->rt;
+    const int AHEAD = 12;
+    auto ahead = rt.finite_cells_begin();
+    for (int a = 0; a < AHEAD && ahead != rt.finite_cells_end(); ++a) ++ahead;
+    size_t k = 0;
+    for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c, ++k) {
+        if (ahead != rt.finite_cells_end()) {
+            for (int j = 0; j < 4; ++j) {
+                __builtin_prefetch(&*ahead->neighbor(j));
+                __builtin_prefetch(&*ahead->vertex(j));
+            }
+            ++ahead;
+        }
+        for (int j = 0; j < 4; ++j) {
+            cells[4 * k + j] = c->vertex(j)->info().id;
+            neighbors[4 * k + j] = c->neighbor(j)->info();
+        }
+    }
+    size_t v = 0;
+    for (auto it = rt.finite_vertices_begin(); it != rt.finite_vertices_end(); ++it)
+        vertex_ids[v++] = it->info().id;
 }
 
-void tp_rt_copy(const void* h, uint32_t* cells, int64_t* neighbors, uint32_t* vertex_ids) {
-    const Result* r = static_cast<const Result*>(h);
-    std::memcpy(cells, r->cells.data(), r->cells.size() * sizeof(uint32_t));
-    std::memcpy(neighbors, r->neighbors.data(), r->neighbors.size() * sizeof(int64_t));
-    std::memcpy(vertex_ids, r->vertex_ids.data(), r->vertex_ids.size() * sizeof(uint32_t));
-}
-
-void tp_rt_free(void* h) { delete static_cast<Result*>(h); }
+void tp_rt_free(void* h) { delete static_cast<Handle*>(h); }
 
 }  // extern "C"

@@ -20,6 +20,10 @@ pub struct Triangulation {
     pub neighbors: Vec<[u32; 4]>,
     /// Ids of the input points that are not vertices at the end (hidden by heavier neighbours).
     pub hidden: Vec<u32>,
+    /// Seconds in CGAL (insertion and numbering the cells).
+    pub cgal_s: f64,
+    /// Seconds copying the cells out of CGAL and freeing it.
+    pub copy_s: f64,
 }
 
 /// Why a triangulation could not be built.
@@ -55,7 +59,8 @@ extern "C" {
     fn tp_rt_dimension(h: *const c_void) -> i32;
     fn tp_rt_num_cells(h: *const c_void) -> usize;
     fn tp_rt_num_vertices(h: *const c_void) -> usize;
-    fn tp_rt_copy(h: *const c_void, cells: *mut u32, neighbors: *mut i64, vertex_ids: *mut u32);
+    fn tp_rt_build_seconds(h: *const c_void) -> f64;
+    fn tp_rt_fill(h: *const c_void, cells: *mut u32, neighbors: *mut u32, vertex_ids: *mut u32);
     fn tp_rt_free(h: *mut c_void);
 }
 
@@ -120,33 +125,40 @@ pub fn regular_triangulation(
             tp_rt_free(h);
             return Err(TriangulationError::Degenerate(dim));
         }
+        let cgal_s = tp_rt_build_seconds(h);
+        let t = std::time::Instant::now();
         let nc = tp_rt_num_cells(h);
         let nv = tp_rt_num_vertices(h);
+        // The shim writes straight into these (no copy on either side); the infinite cell's
+        // index is already INFINITE (u32::MAX).
         let mut cells = vec![[0u32; 4]; nc];
-        let mut neighbors = vec![[0i64; 4]; nc];
+        let mut neighbors = vec![[0u32; 4]; nc];
         let mut vertex_ids = vec![0u32; nv];
-        tp_rt_copy(
+        tp_rt_fill(
             h,
             cells.as_mut_ptr() as *mut u32,
-            neighbors.as_mut_ptr() as *mut i64,
+            neighbors.as_mut_ptr() as *mut u32,
             vertex_ids.as_mut_ptr(),
         );
         tp_rt_free(h);
-        let neighbors = neighbors
-            .into_iter()
-            .map(|n| n.map(|c| if c < 0 { INFINITE } else { c as u32 }))
-            .collect();
-        let mut present = vertex_ids;
-        present.sort_unstable();
+        let max_id = ids.iter().copied().max().unwrap_or(0) as usize;
+        let mut present = vec![false; max_id + 1];
+        for &v in &vertex_ids {
+            if let Some(p) = present.get_mut(v as usize) {
+                *p = true;
+            }
+        }
         let hidden = ids
             .iter()
             .copied()
-            .filter(|id| present.binary_search(id).is_err())
+            .filter(|&id| !present[id as usize])
             .collect();
         Ok(Triangulation {
             cells,
             neighbors,
             hidden,
+            cgal_s,
+            copy_s: t.elapsed().as_secs_f64(),
         })
     }
 }

@@ -64,7 +64,10 @@ pub fn build_network(
         ids.push(i as u32);
     }
     let tri = regular_triangulation(&points, &weights, &ids, Some((bbox.min, bbox.max)))?;
+    drop((points, weights, ids));
     timings.triangulation_s = t0.elapsed().as_secs_f64();
+    timings.triangulation_cgal_s = tri.cgal_s;
+    timings.triangulation_copy_s = tri.copy_s;
 
     let cell_vertices = |c: usize| -> [CellVertex; 4] {
         tri.cells[c].map(|id| CellVertex::of(id, packing, &walls))
@@ -75,15 +78,15 @@ pub fn build_network(
     let n_cells = tri.cells.len();
     let pore_n_walls: Vec<u8> = tri
         .cells
-        .iter()
+        .par_iter()
         .map(|c| c.iter().filter(|&&v| v as usize >= n).count() as u8)
         .collect();
     if let Some(c) = pore_n_walls.iter().position(|&k| k > 3) {
         return Err(NetworkError::FourWalls(c));
     }
     let (w_id, nw_id) = ((n + faces.wetting) as u32, (n + faces.non_wetting) as u32);
-    let pore_touches_w: Vec<bool> = tri.cells.iter().map(|c| c.contains(&w_id)).collect();
-    let pore_touches_nw: Vec<bool> = tri.cells.iter().map(|c| c.contains(&nw_id)).collect();
+    let pore_touches_w: Vec<bool> = tri.cells.par_iter().map(|c| c.contains(&w_id)).collect();
+    let pore_touches_nw: Vec<bool> = tri.cells.par_iter().map(|c| c.contains(&nw_id)).collect();
     let volumes: Vec<(f64, f64)> = (0..n_cells)
         .into_par_iter()
         .map(|c| {
@@ -121,24 +124,7 @@ pub fn build_network(
     // Throats: one per facet shared by two finite cells, computed from the larger-id cell
     // (Yade writes both sides while looping over cells in id order, so the last write wins).
     let t3 = Instant::now();
-    let mut throat_pores = Vec::with_capacity(2 * n_cells);
-    let mut throat_facet = Vec::with_capacity(2 * n_cells);
-    let mut pore_throats = vec![[u32::MAX; 4]; n_cells];
-    for c in 0..n_cells {
-        for j in 0..4 {
-            let nb = tri.neighbors[c][j];
-            if nb != INFINITE && (nb as usize) < c {
-                let t = throat_pores.len() as u32;
-                throat_pores.push([nb, c as u32]);
-                throat_facet.push(j as u8);
-                pore_throats[c][j] = t;
-                let mirror = (0..4)
-                    .find(|&k| tri.neighbors[nb as usize][k] == c as u32)
-                    .expect("neighbour relation is symmetric");
-                pore_throats[nb as usize][mirror] = t;
-            }
-        }
-    }
+    let (throat_pores, throat_facet, pore_throats) = enumerate_throats(&tri.neighbors);
     let throats: Vec<(f64, ThroatMethod, f64)> = throat_pores
         .par_iter()
         .zip(&throat_facet)
@@ -148,14 +134,11 @@ pub fn build_network(
             throat_radius(&facet, options)
         })
         .collect();
-    let mut throat_entry_radius = Vec::with_capacity(throats.len());
-    let mut throat_method = Vec::with_capacity(throats.len());
-    let mut throat_msp_residual = Vec::with_capacity(throats.len());
-    for (r, m, res) in throats {
-        throat_entry_radius.push(r);
-        throat_method.push(m);
-        throat_msp_residual.push(res);
-    }
+    let (throat_entry_radius, (throat_method, throat_msp_residual)): (Vec<f64>, (Vec<_>, Vec<_>)) =
+        throats
+            .into_par_iter()
+            .map(|(r, m, res)| (r, (m, res)))
+            .unzip();
     timings.throats_s = t3.elapsed().as_secs_f64();
 
     Ok(PoreNetwork {
@@ -180,6 +163,60 @@ pub fn build_network(
         throat_msp_residual,
         timings,
     })
+}
+
+/// The throats of a triangulation: one per facet shared by two finite cells, numbered in the
+/// order of the serial loop "for each cell c, for each facet j whose neighbour is a smaller
+/// cell" (so the id of a throat does not depend on the threads), with its two pores (smaller,
+/// larger id), its facet index in the larger one, and each cell's throat across each facet
+/// (`u32::MAX` on the hull). Two parallel passes: count the facets each cell owns, then (after
+/// a prefix sum) let every cell write its own rows.
+fn enumerate_throats(neighbors: &[[u32; 4]]) -> (Vec<[u32; 2]>, Vec<u8>, Vec<[u32; 4]>) {
+    let owns = |c: usize, j: usize| {
+        let nb = neighbors[c][j];
+        nb != INFINITE && (nb as usize) < c
+    };
+    let owned: Vec<u8> = (0..neighbors.len())
+        .into_par_iter()
+        .map(|c| (0..4).filter(|&j| owns(c, j)).count() as u8)
+        .collect();
+    let mut start = Vec::with_capacity(neighbors.len() + 1);
+    let mut acc = 0u32;
+    for &k in &owned {
+        start.push(acc);
+        acc += u32::from(k);
+    }
+    start.push(acc);
+    drop(owned);
+    // the id of the throat across facet j of cell c, which c owns
+    let id = |c: usize, j: usize| start[c] + (0..j).filter(|&i| owns(c, i)).count() as u32;
+    let (throat_pores, throat_facet): (Vec<[u32; 2]>, Vec<u8>) = (0..neighbors.len())
+        .into_par_iter()
+        .flat_map_iter(|c| {
+            (0..4)
+                .filter(move |&j| owns(c, j))
+                .map(move |j| ([neighbors[c][j], c as u32], j as u8))
+        })
+        .unzip();
+    let pore_throats: Vec<[u32; 4]> = (0..neighbors.len())
+        .into_par_iter()
+        .map(|c| {
+            std::array::from_fn(|j| {
+                let nb = neighbors[c][j];
+                if nb == INFINITE {
+                    u32::MAX
+                } else if (nb as usize) < c {
+                    id(c, j)
+                } else {
+                    let mirror = (0..4)
+                        .find(|&k| neighbors[nb as usize][k] == c as u32)
+                        .expect("neighbour relation is symmetric");
+                    id(nb as usize, mirror)
+                }
+            })
+        })
+        .collect();
+    (throat_pores, throat_facet, pore_throats)
 }
 
 /// Yade's grid-scan body radii, in parallel. Yade keeps the sign of the first determinant

@@ -86,7 +86,12 @@ impl ThroatMethod {
 /// Wall-clock time of each stage of [`build_network`], in seconds.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct NetworkTimings {
+    /// The whole triangulation stage: CGAL, the copy out, freeing CGAL's structure.
     pub triangulation_s: f64,
+    /// Of which inserting the points in CGAL.
+    pub triangulation_cgal_s: f64,
+    /// Of which copying cells and neighbours out of CGAL and freeing it.
+    pub triangulation_copy_s: f64,
     pub volumes_s: f64,
     pub body_radius_s: f64,
     pub throats_s: f64,

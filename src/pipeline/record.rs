@@ -126,6 +126,8 @@ impl Timings {
 pub(crate) fn network_timings(t: &NetworkTimings) -> Timings {
     Timings::default()
         .with("triangulation_s", t.triangulation_s)
+        .with("triangulation_cgal_s", t.triangulation_cgal_s)
+        .with("triangulation_copy_s", t.triangulation_copy_s)
         .with("volumes_s", t.volumes_s)
         .with("body_radius_s", t.body_radius_s)
         .with("throats_s", t.throats_s)
