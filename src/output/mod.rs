@@ -8,6 +8,7 @@
 pub mod contract;
 pub mod plot;
 pub mod tables;
+pub mod text;
 pub mod vtk;
 
 use std::io::Write;

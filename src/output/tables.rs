@@ -4,10 +4,12 @@
 //! [`super::contract`].
 //!
 //! Floats are written in Rust's shortest round-trip form (`{:?}`: `0.1`, `1e-5`, `inf`, `NaN`),
-//! so they read back exactly. Tables are rendered into memory and staged; nothing here touches
-//! the file system.
+//! so they read back exactly, by the `{:?}`-identical fast formatter of [`super::text`]; the
+//! large tables are rendered in parallel chunks of rows joined in order. Tables are rendered
+//! into memory and staged; nothing here touches the file system.
 
 use super::contract as c;
+use super::text::{push_f64, push_int, render_rows};
 use super::Staged;
 use crate::coupling::CoupledStep;
 use crate::drainage::{DrainageResult, EventResult, Trapping};
@@ -52,15 +54,17 @@ impl PoreKeys<'_> {
         }
     }
 
-    fn write(&self, p: usize, out: &mut String) {
+    fn write(&self, p: usize, out: &mut Vec<u8>) {
         match self {
             PoreKeys::Vertices(v) => {
                 let [a, b, c, d] = v[p];
-                let _ = write!(out, "{a},{b},{c},{d}");
+                push_int(out, a);
+                for x in [b, c, d] {
+                    out.push(b',');
+                    push_int(out, x);
+                }
             }
-            PoreKeys::Ids(v) => {
-                let _ = write!(out, "{}", v[p]);
-            }
+            PoreKeys::Ids(v) => push_int(out, v[p]),
         }
     }
 
@@ -84,53 +88,55 @@ impl PoreKeys<'_> {
 /// extras our cell index and the vertex ids in CGAL storage order (space separated), which
 /// Yade's export writes too.
 pub fn pores_csv(net: &PoreNetwork) -> String {
-    let mut s = String::with_capacity(net.n_pores() * 120);
-    s.push_str(&c::header(c::PORES_COLUMNS));
-    for p in 0..net.n_pores() {
+    render_rows(&c::header(c::PORES_COLUMNS), net.n_pores(), 128, |p, s| {
         let k = net.pore_key(p);
-        let v = net.pore_vertices[p];
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{:?},{:?},{:?},{},{},{} {} {} {}",
-            k[0],
-            k[1],
-            k[2],
-            k[3],
-            net.pore_n_walls[p],
+        for x in k {
+            push_int(s, x);
+            s.push(b',');
+        }
+        push_int(s, net.pore_n_walls[p]);
+        for x in [
             net.pore_volume[p],
             net.pore_void_volume[p],
             net.pore_body_radius[p],
-            net.reservoir(p).as_str(),
-            p,
-            v[0],
-            v[1],
-            v[2],
-            v[3]
-        );
-    }
-    s
+        ] {
+            s.push(b',');
+            push_f64(s, x);
+        }
+        s.push(b',');
+        s.extend_from_slice(net.reservoir(p).as_str().as_bytes());
+        s.push(b',');
+        push_int(s, p);
+        for (i, v) in net.pore_vertices[p].into_iter().enumerate() {
+            s.push(if i == 0 { b',' } else { b' ' });
+            push_int(s, v);
+        }
+        s.push(b'\n');
+    })
 }
 
 /// `throats.csv`: sorted vertex ids, entry radius, method, the larger-id cell it was computed
 /// from, and the exact solver's MS-P residual.
 pub fn throats_csv(net: &PoreNetwork) -> String {
-    let mut s = String::with_capacity(net.n_throats() * 80);
-    s.push_str(&c::header(c::THROATS_COLUMNS));
-    for t in 0..net.n_throats() {
-        let k = net.throat_key(t);
-        let _ = writeln!(
-            s,
-            "{},{},{},{:?},{},{},{:?}",
-            k[0],
-            k[1],
-            k[2],
-            net.throat_entry_radius[t],
-            net.throat_method[t].as_str(),
-            net.throat_pores[t][1],
-            net.throat_msp_residual[t]
-        );
-    }
-    s
+    render_rows(
+        &c::header(c::THROATS_COLUMNS),
+        net.n_throats(),
+        80,
+        |t, s| {
+            for x in net.throat_key(t) {
+                push_int(s, x);
+                s.push(b',');
+            }
+            push_f64(s, net.throat_entry_radius[t]);
+            s.push(b',');
+            s.extend_from_slice(net.throat_method[t].as_str().as_bytes());
+            s.push(b',');
+            push_int(s, net.throat_pores[t][1]);
+            s.push(b',');
+            push_f64(s, net.throat_msp_residual[t]);
+            s.push(b'\n');
+        },
+    )
 }
 
 /// Stages `pores.csv` and `throats.csv` under `prefix` (e.g. `"yade/"`).
@@ -168,24 +174,36 @@ pub fn wrc_csv(result: &DrainageResult, coupled: Option<&[CoupledStep]>) -> Stri
 pub fn pore_states_csv(keys: PoreKeys, result: &DrainageResult) -> Result<String, TableError> {
     let n = result.drained_step.len();
     keys.check(n)?;
-    let mut s = keys.header(&[], &c::PORE_STATES_COLUMNS);
-    for p in 0..n {
-        keys.write(p, &mut s);
-        let _ = writeln!(s, ",{},{}", result.drained_step[p], result.trapped_step[p]);
-    }
-    Ok(s)
+    let header = keys.header(&[], &c::PORE_STATES_COLUMNS);
+    Ok(render_rows(&header, n, 40, |p, s| {
+        keys.write(p, s);
+        s.push(b',');
+        push_int(s, result.drained_step[p]);
+        s.push(b',');
+        push_int(s, result.trapped_step[p]);
+        s.push(b'\n');
+    }))
 }
 
 /// `order,pc,entry_pressure,throat,<key of the pore entered>,n_trapped`.
 pub fn events_csv(keys: PoreKeys, events: &EventResult) -> Result<String, TableError> {
     keys.check(events.invasion_event.len())?;
-    let mut s = keys.header(&c::EVENTS_COLUMNS, &[c::EVENTS_LAST]);
-    for (i, e) in events.events.iter().enumerate() {
-        let _ = write!(s, "{i},{:?},{:?},{},", e.pc, e.entry_pressure, e.throat);
-        keys.write(e.pore as usize, &mut s);
-        let _ = writeln!(s, ",{}", e.n_trapped);
-    }
-    Ok(s)
+    let header = keys.header(&c::EVENTS_COLUMNS, &[c::EVENTS_LAST]);
+    Ok(render_rows(&header, events.events.len(), 80, |i, s| {
+        let e = &events.events[i];
+        push_int(s, i);
+        s.push(b',');
+        push_f64(s, e.pc);
+        s.push(b',');
+        push_f64(s, e.entry_pressure);
+        s.push(b',');
+        push_int(s, e.throat);
+        s.push(b',');
+        keys.write(e.pore as usize, s);
+        s.push(b',');
+        push_int(s, e.n_trapped);
+        s.push(b'\n');
+    }))
 }
 
 /// `<key>,invasion_event,invasion_pressure,invasion_pc,trapped,trap_event,trapping_pc`.
@@ -196,38 +214,56 @@ pub fn events_csv(keys: PoreKeys, events: &EventResult) -> Result<String, TableE
 pub fn pore_events_csv(keys: PoreKeys, events: &EventResult) -> Result<String, TableError> {
     let n = events.invasion_event.len();
     keys.check(n)?;
-    let mut s = keys.header(&[], &c::PORE_EVENTS_COLUMNS);
-    for p in 0..n {
-        keys.write(p, &mut s);
+    let header = keys.header(&[], &c::PORE_EVENTS_COLUMNS);
+    Ok(render_rows(&header, n, 90, |p, s| {
+        keys.write(p, s);
         let (trapped, trap_event) = match events.trapped[p] {
             None => (0, -1),
             Some(Trapping::Initially) => (1, -1),
             Some(Trapping::AtEvent(e)) => (1, e as i64),
         };
-        let _ = writeln!(
-            s,
-            ",{},{:?},{:?},{},{},{:?}",
-            events.invasion_event[p],
-            events.invasion_pressure(p).unwrap_or(f64::NAN),
-            events.invasion_pc(p).unwrap_or(f64::NAN),
-            trapped,
-            trap_event,
-            events.trapping_pc(p).unwrap_or(f64::NAN),
-        );
-    }
-    Ok(s)
+        s.push(b',');
+        push_int(s, events.invasion_event[p]);
+        s.push(b',');
+        push_f64(s, events.invasion_pressure(p).unwrap_or(f64::NAN));
+        s.push(b',');
+        push_f64(s, events.invasion_pc(p).unwrap_or(f64::NAN));
+        s.push(b',');
+        push_int(s, trapped);
+        s.push(b',');
+        push_int(s, trap_event);
+        s.push(b',');
+        push_f64(s, events.trapping_pc(p).unwrap_or(f64::NAN));
+        s.push(b'\n');
+    }))
 }
 
 /// `forces.csv`: `step,body,fx,fy,fz` for the given (step, forces) frames, rows in step then
 /// body order.
 pub fn forces_csv(frames: &[(usize, BodyForces)]) -> String {
-    let mut out = c::header(c::FORCES_COLUMNS);
-    for (step, f) in frames {
-        for (b, v) in f.force.iter().enumerate() {
-            let _ = writeln!(out, "{step},{b},{:?},{:?},{:?}", v[0], v[1], v[2]);
+    // rows: every frame's bodies, in step then body order
+    let starts: Vec<usize> = frames
+        .iter()
+        .scan(0, |acc, (_, f)| {
+            let s = *acc;
+            *acc += f.force.len();
+            Some(s)
+        })
+        .collect();
+    let n = frames.iter().map(|(_, f)| f.force.len()).sum();
+    render_rows(&c::header(c::FORCES_COLUMNS), n, 70, |i, s| {
+        let k = starts.partition_point(|&st| st <= i) - 1;
+        let (step, f) = &frames[k];
+        let b = i - starts[k];
+        push_int(s, *step);
+        s.push(b',');
+        push_int(s, b);
+        for x in f.force[b] {
+            s.push(b',');
+            push_f64(s, x);
         }
-    }
-    out
+        s.push(b'\n');
+    })
 }
 
 /// Reads `forces.csv` text back into (step, forces) frames, for `n_spheres` spheres (each
