@@ -222,6 +222,18 @@ pub(crate) struct Adjacent {
     pub pore: u32,
 }
 
+/// Asks for the cache line holding `*p` ahead of its use (a hint; nothing on other targets).
+#[inline(always)]
+pub(crate) fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults, whatever the address; SSE is part of the x86-64 baseline
+    unsafe {
+        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// [`ordered_bits`] of `+inf`.
 pub(crate) const INF_BITS: u64 = 0xfff0_0000_0000_0000;
 
@@ -305,6 +317,23 @@ impl Graph {
     /// The throat ends of pore `p`.
     pub fn neighbours(&self, p: usize) -> &[Adjacent] {
         &self.adj[self.offsets[p] as usize..self.offsets[p + 1] as usize]
+    }
+
+    /// Asks for the cache line of pore `p`'s offset (a hint, ahead of [`Graph::prefetch_ends`]).
+    #[inline(always)]
+    pub fn prefetch_offset(&self, p: usize) {
+        prefetch(&self.offsets[p]);
+    }
+
+    /// Asks for the cache lines of pore `p`'s throat ends (reads its offset). Pores are visited
+    /// in no spatial order, so the algorithms that know which pores come next say so ahead.
+    #[inline(always)]
+    pub fn prefetch_ends(&self, p: usize) {
+        let o = self.offsets[p] as usize;
+        if let Some(a) = self.adj.get(o) {
+            prefetch(a);
+            prefetch(self.adj.as_ptr().wrapping_add(o + 3));
+        }
     }
 }
 

@@ -37,7 +37,7 @@
 //!   Yade's per-step algorithm on random networks.
 
 use super::front::Front;
-use super::network::{Class, DrainageNetwork, Graph, Rules};
+use super::network::{from_ordered_bits, prefetch, Class, DrainageNetwork, Graph, Rules, INF_BITS};
 use super::result::{DrainageResult, NEVER};
 use super::schedule::{Normalisation, Schedule};
 use super::trapping::{self, trapped_levels};
@@ -152,14 +152,80 @@ fn protocol_pass(g: &Graph, trap_pc: &[f64]) -> Result<Vec<f64>, DrainageError> 
 
 /// The trap-free forward pass: for each pore, the step at which the front enters it
 /// ([`trapping::NEVER`] if it does not within the schedule).
+///
+/// Within a step only the closure matters (which pores the step's pc reaches), not the order in
+/// which they are reached, so no heap is needed: each frontier crossing goes into the bucket of
+/// the first step whose pc crosses its key (a binary search in the schedule), and step k takes
+/// its bucket and everything reachable from it by crossings pc_k crosses, with a queue. A pore
+/// is entered at the first step at which a crossing into it from an entered pore is crossed,
+/// as with the heap of [`Front`]. O(N + T log K) for T throats and K steps; a step touches only
+/// the pores it enters and their crossings.
 pub(crate) fn forward_steps(g: &Graph, pcs: &[f64]) -> Vec<u32> {
     let criterion = g.rules.criterion;
-    let mut front = Front::new(g);
-    let mut step = vec![trapping::NEVER; g.n_pores()];
-    for (k, &pc) in pcs.iter().enumerate() {
-        while let Some(c) = front.pop_crossed(pc, criterion) {
-            step[c.target as usize] = k as u32;
-            front.enter(c.target as usize);
+    let n = g.n_pores();
+    let n_steps = pcs.len();
+    let mut step = vec![trapping::NEVER; n];
+    let mut entered = vec![false; n];
+    let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); n_steps];
+    // the first step whose pc crosses `key` (n_steps: none); pcs is non-decreasing
+    let first_step = |key: u64| {
+        let key = from_ordered_bits(key);
+        pcs.partition_point(|&pc| !criterion.crosses(pc, key))
+    };
+    // Pushes p's crossings into not-yet-entered pores: onto `queue` when step `now` crosses
+    // them, else into the bucket of the first step that does.
+    let push_from = |p: usize,
+                     now: Option<usize>,
+                     entered: &[bool],
+                     queue: &mut Vec<u32>,
+                     buckets: &mut [Vec<u32>]| {
+        for a in g.neighbours(p) {
+            if a.key == INF_BITS || entered[a.pore as usize] {
+                continue; // never crossed, or already entered
+            }
+            let s = first_step(a.key);
+            if now.is_some_and(|k| s <= k) {
+                queue.push(a.pore);
+            } else if s < n_steps {
+                buckets[s].push(a.pore);
+            }
+        }
+    };
+    let mut queue: Vec<u32> = Vec::new();
+    for p in 0..n {
+        if g.class[p] == Class::NwReservoir {
+            entered[p] = true;
+        }
+    }
+    for p in 0..n {
+        if g.class[p] == Class::NwReservoir {
+            push_from(p, None, &entered, &mut queue, &mut buckets);
+        }
+    }
+    // Each step's pores are taken first in, first out, so the ones to come are known and their
+    // offsets and throat ends are prefetched (a step's pores lie anywhere in memory).
+    const AHEAD: usize = 8;
+    for k in 0..n_steps {
+        queue.clear();
+        queue.append(&mut buckets[k]);
+        buckets[k] = Vec::new();
+        let mut i = 0;
+        while i < queue.len() {
+            if let Some(&f) = queue.get(i + 2 * AHEAD) {
+                g.prefetch_offset(f as usize);
+            }
+            if let Some(&f) = queue.get(i + AHEAD) {
+                g.prefetch_ends(f as usize);
+                prefetch(&step[f as usize]);
+            }
+            let q = queue[i] as usize;
+            i += 1;
+            if entered[q] {
+                continue;
+            }
+            entered[q] = true;
+            step[q] = k as u32;
+            push_from(q, Some(k), &entered, &mut queue, &mut buckets);
         }
     }
     step

@@ -6,13 +6,13 @@
 //! from the last level to the first, each united with its already-present wetting neighbours,
 //! and a component is "connected" once it contains a pore adjacent to a W-reservoir pore.
 //!
-//! Data structure: union-find (union by size, path halving) over pores; each root that is not yet
-//! connected keeps a singly linked list of its members (`head`, `tail`, `next`), concatenated in
-//! O(1) on union. When such a component joins a connected one at level ℓ, its list is walked once
+//! Data structure: union-find (union by size, path halving) over pores, one 32-byte record per
+//! pore; each root that is not yet connected keeps a singly linked list of its members (`head`,
+//! `tail`, `next`), concatenated in O(1) on union. When such a component joins a connected one at level ℓ, its list is walked once
 //! to record ℓ as each member's last connected level; every pore is walked at most once. Total
 //! O((N + T) α(N) + L) time for L levels, O(N + L) memory.
 
-use super::network::{Class, Graph};
+use super::network::{prefetch, Class, Graph};
 
 /// "Never": a removal level past every level.
 pub(crate) const NEVER: u32 = u32::MAX;
@@ -56,19 +56,47 @@ pub(crate) fn trapped_levels(g: &Graph, removal: &[u32], n_levels: u32) -> Vec<i
     }
 
     let mut uf = ListUnionFind::new(n);
-    let mut connected_level = vec![-1i32; n];
+    // The pores are taken level by level from the last (in `order`: blocks in reverse, each
+    // in order), so the ones to come are known but lie anywhere in memory: their records,
+    // offsets and throat ends are prefetched some pores ahead, their neighbours' records a few.
+    // `seq` is that sequence (levels of one pore each, as in event-resolved trapping, need the
+    // look-ahead across levels).
+    let seq: Vec<u32> = (0..n_levels as usize)
+        .rev()
+        .flat_map(|l| {
+            order[start[l] as usize..start[l + 1] as usize]
+                .iter()
+                .copied()
+        })
+        .collect();
+    const AHEAD: usize = 8;
+    let mut pos = 0usize;
     for level in (0..n_levels as usize).rev() {
         let l = level as i32;
-        for &p in &order[start[level] as usize..start[level + 1] as usize] {
+        let count = (start[level + 1] - start[level]) as usize;
+        for &p in &seq[pos..pos + count] {
+            if let Some(&f) = seq.get(pos + 2 * AHEAD) {
+                g.prefetch_offset(f as usize);
+                prefetch(&uf.node[f as usize]);
+            }
+            if let Some(&f) = seq.get(pos + AHEAD) {
+                g.prefetch_ends(f as usize);
+            }
+            if let Some(&f) = seq.get(pos + AHEAD / 2) {
+                for a in g.neighbours(f as usize) {
+                    prefetch(&uf.node[a.pore as usize]);
+                }
+            }
+            pos += 1;
             let p = p as usize;
             uf.activate(p, g.near_w[p]);
             if g.near_w[p] {
-                connected_level[p] = l;
+                uf.node[p].connected_level = l;
             }
             for a in g.neighbours(p) {
                 let q = a.pore as usize;
-                if uf.active[q] {
-                    uf.union(p, q, |m| connected_level[m] = l);
+                if uf.node[q].active {
+                    uf.union(p, q, l);
                 }
             }
         }
@@ -76,21 +104,31 @@ pub(crate) fn trapped_levels(g: &Graph, removal: &[u32], n_levels: u32) -> Vec<i
 
     (0..n)
         .map(|p| match top(p) {
-            Some(h) if connected_level[p] < h as i32 => connected_level[p] + 1,
+            Some(h) if uf.node[p].connected_level < h as i32 => uf.node[p].connected_level + 1,
             _ => -1,
         })
         .collect()
 }
 
+/// One pore of the union-find: everything a union reads or writes about it in one 32-byte
+/// record (half a cache line), since pores are visited in no spatial order.
+#[derive(Clone, Copy)]
+struct Node {
+    parent: u32,
+    size: u32,
+    /// Member list of an unconnected root: first and last member; `next` links members.
+    head: u32,
+    tail: u32,
+    next: u32,
+    /// The last level at which the pore is connected to the W reservoir (−1: none yet).
+    connected_level: i32,
+    connected: bool,
+    active: bool,
+}
+
 /// Union-find whose unconnected roots carry member lists.
 struct ListUnionFind {
-    parent: Vec<u32>,
-    size: Vec<u32>,
-    connected: Vec<bool>,
-    head: Vec<u32>,
-    tail: Vec<u32>,
-    next: Vec<u32>,
-    active: Vec<bool>,
+    node: Vec<Node>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -98,65 +136,73 @@ const NONE: u32 = u32::MAX;
 impl ListUnionFind {
     fn new(n: usize) -> Self {
         ListUnionFind {
-            parent: vec![0; n],
-            size: vec![0; n],
-            connected: vec![false; n],
-            head: vec![NONE; n],
-            tail: vec![NONE; n],
-            next: vec![NONE; n],
-            active: vec![false; n],
+            node: vec![
+                Node {
+                    parent: 0,
+                    size: 0,
+                    head: NONE,
+                    tail: NONE,
+                    next: NONE,
+                    connected_level: -1,
+                    connected: false,
+                    active: false,
+                };
+                n
+            ],
         }
     }
 
     fn activate(&mut self, p: usize, connected: bool) {
-        self.active[p] = true;
-        self.parent[p] = p as u32;
-        self.size[p] = 1;
-        self.connected[p] = connected;
-        self.head[p] = p as u32;
-        self.tail[p] = p as u32;
+        let v = &mut self.node[p];
+        v.active = true;
+        v.parent = p as u32;
+        v.size = 1;
+        v.connected = connected;
+        v.head = p as u32;
+        v.tail = p as u32;
     }
 
     fn find(&mut self, mut x: usize) -> usize {
-        while self.parent[x] as usize != x {
-            let gp = self.parent[self.parent[x] as usize];
-            self.parent[x] = gp;
+        while self.node[x].parent as usize != x {
+            let gp = self.node[self.node[x].parent as usize].parent;
+            self.node[x].parent = gp;
             x = gp as usize;
         }
         x
     }
 
-    /// Unites the components of `a` and `b`; calls `on_connect` for every member of a component
-    /// that becomes connected by this union.
-    fn union(&mut self, a: usize, b: usize, mut on_connect: impl FnMut(usize)) {
+    /// Unites the components of `a` and `b`; every member of a component that becomes
+    /// connected by this union gets `level` as its last connected level.
+    fn union(&mut self, a: usize, b: usize, level: i32) {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra == rb {
             return;
         }
-        let (ca, cb) = (self.connected[ra], self.connected[rb]);
+        let (ca, cb) = (self.node[ra].connected, self.node[rb].connected);
         if ca != cb {
             let newly = if ca { rb } else { ra };
-            let mut m = self.head[newly];
+            let mut m = self.node[newly].head;
             while m != NONE {
-                on_connect(m as usize);
-                m = self.next[m as usize];
+                self.node[m as usize].connected_level = level;
+                m = self.node[m as usize].next;
             }
         }
-        let (big, small) = if self.size[ra] >= self.size[rb] {
+        let (big, small) = if self.node[ra].size >= self.node[rb].size {
             (ra, rb)
         } else {
             (rb, ra)
         };
-        self.parent[small] = big as u32;
-        self.size[big] += self.size[small];
+        self.node[small].parent = big as u32;
+        self.node[big].size += self.node[small].size;
         if ca || cb {
-            self.connected[big] = true;
-            self.head[big] = NONE;
-            self.tail[big] = NONE;
+            self.node[big].connected = true;
+            self.node[big].head = NONE;
+            self.node[big].tail = NONE;
         } else {
             // concatenate the member lists
-            self.next[self.tail[big] as usize] = self.head[small];
-            self.tail[big] = self.tail[small];
+            let (tail, head) = (self.node[big].tail, self.node[small].head);
+            self.node[tail as usize].next = head;
+            self.node[big].tail = self.node[small].tail;
         }
     }
 }
