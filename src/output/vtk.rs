@@ -1,15 +1,27 @@
-//! ParaView output: the pores as tetrahedra of a legacy VTK unstructured grid, with their
-//! phase at the saved steps as cell data.
+//! ParaView output: the pores as tetrahedra, with their phase at the saved steps as cell data.
+//!
+//! * [`pores_vtk`]: a legacy ASCII unstructured grid (`pores.vtk`), points written per cell (4
+//!   per tetrahedron, none shared), for networks up to [`LARGE_NETWORK_PORES`] pores;
+//! * [`pores_vtu`]: a VTK XML unstructured grid (`pores.vtu`), binary (raw appended data), the
+//!   sphere centres shared by the cells that have them: about 60 bytes per pore instead of the
+//!   legacy file's 330, for larger networks.
 //!
 //! Wall vertices (Yade's far-away fictitious spheres) are drawn on their wall plane: each is
 //! replaced by the projection onto the plane of the mean of the cell's real vertices, so wall
-//! cells keep their shape inside the box. Points are written per cell (4 per tetrahedron), so
-//! no point is shared between a wall cell and its neighbours.
+//! cells keep their shape inside the box (one point per wall vertex of each cell).
 
+use super::text::{push_f64, push_int, render_rows};
 use crate::geometry::Vec3;
-use crate::network::PoreNetwork;
+use crate::network::{PoreNetwork, Reservoir};
 use crate::packing::Packing;
+use rayon::prelude::*;
 use std::fmt::Write as _;
+
+/// Above this many pores (about 160 000 spheres) a scene writes neither the VTK file nor the
+/// figures unless it asks for them (`[output] large_outputs = true`), and then writes the
+/// binary `pores.vtu` rather than the legacy `pores.vtk`: at 10⁶ spheres the legacy file would
+/// take 2.1 GB and half a minute.
+pub const LARGE_NETWORK_PORES: usize = 1_000_000;
 
 /// Phase code of a pore at a step: 0 wetting, 1 non-wetting, 2 trapped wetting, 3 W reservoir,
 /// 4 NW reservoir.
@@ -39,6 +51,47 @@ pub struct SavedStep {
     pub label: String,
 }
 
+/// The four points of cell `c`: sphere centres, wall vertices projected (see the module doc).
+fn cell_points(net: &PoreNetwork, packing: &Packing, c: usize) -> [Vec3; 4] {
+    let n = net.n_spheres;
+    let walls = net.walls.expect("a network built from a packing has walls");
+    let point = |id: u32| -> Vec3 {
+        let c = packing.centers[id as usize];
+        [c.x, c.y, c.z]
+    };
+    let cell = net.pore_vertices[c];
+    let mut mean = [0.0; 3];
+    let mut k = 0usize;
+    for &v in &cell {
+        if (v as usize) < n {
+            let p = point(v);
+            mean = [mean[0] + p[0], mean[1] + p[1], mean[2] + p[2]];
+            k += 1;
+        }
+    }
+    let k = k.max(1) as f64;
+    let mean = [mean[0] / k, mean[1] / k, mean[2] / k];
+    cell.map(|v| {
+        if (v as usize) < n {
+            point(v)
+        } else {
+            let w = walls.0[v as usize - n];
+            let mut q = mean;
+            q[w.axis] = w.plane;
+            q
+        }
+    })
+}
+
+/// The reservoir code of the VTK files: 0 none, 1 W, 2 NW.
+fn reservoir_code(net: &PoreNetwork, p: usize) -> u8 {
+    match net.reservoir(p) {
+        Reservoir::None => 0,
+        Reservoir::W => 1,
+        Reservoir::NW => 2,
+    }
+}
+
 /// The legacy-VTK text of the network, with `drained_step`, `trapped_step`, `reservoir`,
 /// `void_volume` and one `phase_<label>` array per saved step (codes of [`phase_code`]).
 pub fn pores_vtk(
@@ -49,103 +102,221 @@ pub fn pores_vtk(
     saved: &[SavedStep],
     title: &str,
 ) -> String {
-    let n = net.n_spheres;
-    let walls = net.walls.expect("a network built from a packing has walls");
-    let point = |id: u32| -> Vec3 {
-        let c = packing.centers[id as usize];
-        [c.x, c.y, c.z]
-    };
     let n_cells = net.n_pores();
-    let mut s = String::with_capacity(n_cells * 200);
+    let mut s = String::with_capacity(n_cells * 330);
     let _ = writeln!(
         s,
         "# vtk DataFile Version 3.0\n{title}\nASCII\nDATASET UNSTRUCTURED_GRID"
     );
-    let _ = writeln!(s, "POINTS {} double", 4 * n_cells);
-    for cell in &net.pore_vertices {
-        let real: Vec<Vec3> = cell
-            .iter()
-            .filter(|&&v| (v as usize) < n)
-            .map(|&v| point(v))
-            .collect();
-        let mean = real
-            .iter()
-            .fold([0.0; 3], |m, p| [m[0] + p[0], m[1] + p[1], m[2] + p[2]]);
-        let k = real.len().max(1) as f64;
-        let mean = [mean[0] / k, mean[1] / k, mean[2] / k];
-        for &v in cell {
-            let p = if (v as usize) < n {
-                point(v)
-            } else {
-                let w = walls.0[v as usize - n];
-                let mut q = mean;
-                q[w.axis] = w.plane;
-                q
-            };
-            let _ = writeln!(s, "{:?} {:?} {:?}", p[0], p[1], p[2]);
+    let header = format!("POINTS {} double\n", 4 * n_cells);
+    s.push_str(&render_rows(&header, n_cells, 4 * 60, |c, out| {
+        for p in cell_points(net, packing, c) {
+            push_f64(out, p[0]);
+            out.push(b' ');
+            push_f64(out, p[1]);
+            out.push(b' ');
+            push_f64(out, p[2]);
+            out.push(b'\n');
         }
-    }
-    let _ = writeln!(s, "CELLS {} {}", n_cells, 5 * n_cells);
-    for c in 0..n_cells {
+    }));
+    let header = format!("CELLS {} {}\n", n_cells, 5 * n_cells);
+    s.push_str(&render_rows(&header, n_cells, 40, |c, out| {
         let b = 4 * c;
-        let _ = writeln!(s, "4 {} {} {} {}", b, b + 1, b + 2, b + 3);
-    }
-    let _ = writeln!(s, "CELL_TYPES {n_cells}");
-    for _ in 0..n_cells {
-        s.push_str("10\n");
-    }
-    let _ = writeln!(s, "CELL_DATA {n_cells}");
-    let int_array = |s: &mut String, name: &str, values: &mut dyn Iterator<Item = i64>| {
-        let _ = writeln!(s, "SCALARS {name} int 1\nLOOKUP_TABLE default");
-        for v in values {
-            let _ = writeln!(s, "{v}");
+        out.extend_from_slice(b"4");
+        for k in 0..4 {
+            out.push(b' ');
+            push_int(out, b + k);
         }
+        out.push(b'\n');
+    }));
+    let _ = writeln!(s, "CELL_TYPES {n_cells}");
+    s.push_str(&"10\n".repeat(n_cells));
+    let _ = writeln!(s, "CELL_DATA {n_cells}");
+    let int_array = |s: &mut String, name: &str, value: &(dyn Fn(usize) -> i64 + Sync)| {
+        let header = format!("SCALARS {name} int 1\nLOOKUP_TABLE default\n");
+        s.push_str(&render_rows(&header, n_cells, 4, |c, out| {
+            push_int(out, value(c));
+            out.push(b'\n');
+        }));
     };
-    int_array(
-        &mut s,
-        "drained_step",
-        &mut drained_step.iter().map(|&x| x as i64),
-    );
-    int_array(
-        &mut s,
-        "trapped_step",
-        &mut trapped_step.iter().map(|&x| x as i64),
-    );
-    int_array(
-        &mut s,
-        "n_walls",
-        &mut net.pore_n_walls.iter().map(|&x| x as i64),
-    );
-    int_array(
-        &mut s,
-        "reservoir",
-        &mut (0..n_cells).map(|p| match net.reservoir(p) {
-            crate::network::Reservoir::None => 0,
-            crate::network::Reservoir::W => 1,
-            crate::network::Reservoir::NW => 2,
-        }),
-    );
-    let _ = writeln!(s, "SCALARS void_volume double 1\nLOOKUP_TABLE default");
-    for v in &net.pore_void_volume {
-        let _ = writeln!(s, "{v:?}");
-    }
+    int_array(&mut s, "drained_step", &|c| drained_step[c] as i64);
+    int_array(&mut s, "trapped_step", &|c| trapped_step[c] as i64);
+    int_array(&mut s, "n_walls", &|c| net.pore_n_walls[c] as i64);
+    int_array(&mut s, "reservoir", &|c| reservoir_code(net, c) as i64);
+    let header = "SCALARS void_volume double 1\nLOOKUP_TABLE default\n";
+    s.push_str(&render_rows(header, n_cells, 24, |c, out| {
+        push_f64(out, net.pore_void_volume[c]);
+        out.push(b'\n');
+    }));
     for st in saved {
         let name = format!("phase_{}", st.label);
-        int_array(
-            &mut s,
-            &name,
-            &mut (0..n_cells).map(|c| {
+        int_array(&mut s, &name, &|c| {
+            phase_code(
+                drained_step[c],
+                trapped_step[c],
+                net.pore_touches_w[c],
+                net.pore_touches_nw[c],
+                st.step,
+            ) as i64
+        });
+    }
+    s
+}
+
+/// A VTK XML file of raw appended arrays being assembled: the XML part and the data part.
+struct Vtu {
+    xml: String,
+    data: Vec<u8>,
+}
+
+impl Vtu {
+    /// Declares a `DataArray` whose bytes are appended (each block: its length as UInt64, then
+    /// the values, little-endian).
+    fn array(&mut self, vtk_type: &str, name: &str, components: usize, bytes: &[u8]) {
+        let _ = writeln!(
+            self.xml,
+            "        <DataArray type=\"{vtk_type}\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"appended\" offset=\"{}\"/>",
+            self.data.len()
+        );
+        self.data
+            .extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        self.data.extend_from_slice(bytes);
+    }
+}
+
+fn le_bytes<T: Copy + Send + Sync, const W: usize>(
+    values: &[T],
+    to: impl Fn(T) -> [u8; W] + Sync,
+) -> Vec<u8> {
+    let chunks: Vec<Vec<u8>> = values
+        .par_chunks(1 << 16)
+        .map(|c| c.iter().flat_map(|&v| to(v)).collect())
+        .collect();
+    chunks.concat()
+}
+
+/// The binary VTK XML (`.vtu`) file of the network: points = the N sphere centres, then one
+/// point per wall vertex of each cell (projected as in [`pores_vtk`]); the same cell arrays as
+/// [`pores_vtk`] (`drained_step`, `trapped_step` as Int32, `n_walls`, `reservoir` and the
+/// phases as UInt8, `void_volume` as Float64). Little-endian, raw appended data with UInt64
+/// block headers, Int32 connectivity and offsets (Int64 when the counts need it).
+pub fn pores_vtu(
+    net: &PoreNetwork,
+    packing: &Packing,
+    drained_step: &[i32],
+    trapped_step: &[i32],
+    saved: &[SavedStep],
+    title: &str,
+) -> Vec<u8> {
+    let n = net.n_spheres;
+    let n_cells = net.n_pores();
+    // wall points: one per wall vertex of each cell, numbered after the spheres in cell order
+    let mut wall_start = Vec::with_capacity(n_cells + 1);
+    let mut acc = n as u64;
+    for &k in &net.pore_n_walls {
+        wall_start.push(acc);
+        acc += u64::from(k);
+    }
+    let n_points = acc as usize;
+    let mut points: Vec<f64> = Vec::with_capacity(3 * n_points);
+    for c in &packing.centers {
+        points.extend_from_slice(&[c.x, c.y, c.z]);
+    }
+    for c in (0..n_cells).filter(|&c| net.pore_n_walls[c] > 0) {
+        let p = cell_points(net, packing, c);
+        for (j, &v) in net.pore_vertices[c].iter().enumerate() {
+            if v as usize >= n {
+                points.extend_from_slice(&p[j]);
+            }
+        }
+    }
+    let connectivity: Vec<u64> = (0..n_cells)
+        .into_par_iter()
+        .flat_map_iter(|c| {
+            let mut w = wall_start[c];
+            net.pore_vertices[c].map(|v| {
+                if (v as usize) < n {
+                    u64::from(v)
+                } else {
+                    w += 1;
+                    w - 1
+                }
+            })
+        })
+        .collect();
+    let wide = n_points >= i32::MAX as usize || 4 * n_cells >= i32::MAX as usize;
+    let ints = |v: &[u64]| -> (&'static str, Vec<u8>) {
+        if wide {
+            ("Int64", le_bytes(v, |x| (x as i64).to_le_bytes()))
+        } else {
+            ("Int32", le_bytes(v, |x| (x as i32).to_le_bytes()))
+        }
+    };
+    let mut f = Vtu {
+        xml: String::new(),
+        data: Vec::with_capacity(n_cells * 60 + n_points * 24),
+    };
+    let _ = write!(
+        f.xml,
+        "<?xml version=\"1.0\"?>\n<!-- {} -->\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{n_points}\" NumberOfCells=\"{n_cells}\">\n      <Points>\n",
+        title.replace("--", "- -")
+    );
+    f.array("Float64", "Points", 3, &le_bytes(&points, f64::to_le_bytes));
+    drop(points);
+    f.xml.push_str("      </Points>\n      <Cells>\n");
+    let (t, b) = ints(&connectivity);
+    drop(connectivity);
+    f.array(t, "connectivity", 1, &b);
+    let offsets: Vec<u64> = (1..=n_cells as u64).map(|c| 4 * c).collect();
+    let (t, b) = ints(&offsets);
+    f.array(t, "offsets", 1, &b);
+    f.array("UInt8", "types", 1, &vec![10u8; n_cells]);
+    f.xml
+        .push_str("      </Cells>\n      <CellData Scalars=\"drained_step\">\n");
+    f.array(
+        "Int32",
+        "drained_step",
+        1,
+        &le_bytes(drained_step, i32::to_le_bytes),
+    );
+    f.array(
+        "Int32",
+        "trapped_step",
+        1,
+        &le_bytes(trapped_step, i32::to_le_bytes),
+    );
+    f.array("UInt8", "n_walls", 1, &net.pore_n_walls);
+    let reservoir: Vec<u8> = (0..n_cells).map(|c| reservoir_code(net, c)).collect();
+    f.array("UInt8", "reservoir", 1, &reservoir);
+    f.array(
+        "Float64",
+        "void_volume",
+        1,
+        &le_bytes(&net.pore_void_volume, f64::to_le_bytes),
+    );
+    for st in saved {
+        let phase: Vec<u8> = (0..n_cells)
+            .into_par_iter()
+            .map(|c| {
                 phase_code(
                     drained_step[c],
                     trapped_step[c],
                     net.pore_touches_w[c],
                     net.pore_touches_nw[c],
                     st.step,
-                ) as i64
-            }),
-        );
+                )
+            })
+            .collect();
+        f.array("UInt8", &format!("phase_{}", st.label), 1, &phase);
     }
-    s
+    f.xml.push_str(
+        "      </CellData>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _",
+    );
+    let mut out = f.xml.into_bytes();
+    out.reserve(f.data.len() + 32);
+    out.extend_from_slice(&f.data);
+    out.extend_from_slice(b"\n  </AppendedData>\n</VTKFile>\n");
+    out
 }
 
 #[cfg(test)]

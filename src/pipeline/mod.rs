@@ -200,14 +200,18 @@ pub fn run_scene(
     let mut staged = Staged::new();
     for run in &runs {
         let prefix = plan.prefix(run.profile);
+        let t = Instant::now();
         stage::profile_outputs(&mut staged, &prefix, &plan, run)?;
+        let render_s = t.elapsed().as_secs_f64();
         staged.add(
             &format!("{prefix}{}", contract::RUN_JSON),
-            record::profile_run(&plan, run).text(),
+            record::profile_run(&plan, run, render_s).text(),
         );
     }
     commit(staged, out)?;
-    let mut figures = if scene.output.plots {
+    let all: Vec<&ProfileRun> = runs.iter().collect();
+    let mut figures = if scene.output.plots && stage::skipped_large_outputs(&plan, &all).is_empty()
+    {
         figures::scene_figures(out, &plan.packing, &runs)?
     } else {
         Vec::new()

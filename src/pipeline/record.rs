@@ -134,7 +134,8 @@ pub(crate) fn network_timings(t: &NetworkTimings) -> Timings {
 }
 
 /// The `run.json` of one profile of a scene.
-pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
+/// `render_s`: the time its tables and VTK file took to render (before they are written).
+pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun, render_s: f64) -> Record {
     let scene = plan.scene;
     let method = plan.method(run.profile);
     let mut record = Record::new()
@@ -164,6 +165,7 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
             network_timings(&run.network.timings)
                 .with("read_s", plan.read_s)
                 .with("drainage_s", run.drainage_s)
+                .with("render_s", render_s)
                 .with("forces_precompute_s", run.forces_s.map(|t| t.0))
                 .with("forces_evaluate_s", run.forces_s.map(|t| t.1)),
         )
@@ -176,6 +178,15 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
                 })
             }),
         );
+    let skipped = super::stage::skipped_large_outputs(plan, &[run]);
+    if !skipped.is_empty() {
+        record = record.set(
+            "skipped_outputs",
+            json!({"files": skipped, "why": format!(
+                "more than {} pores; [output] large_outputs = true writes them (pores.vtu)",
+                crate::output::vtk::LARGE_NETWORK_PORES)}),
+        );
+    }
     if let Some(c) = &run.coupled {
         record = record.set(
             "deformation",

@@ -1,11 +1,14 @@
 //! Staging a profile's contract files (the tables and the ParaView file) as its scene asks.
+//! Above [`LARGE_NETWORK_PORES`] pores the ParaView file is written only when the scene asks
+//! (`[output] large_outputs`), as the binary `pores.vtu`.
 
 use super::{JobError, Plan, ProfileRun};
 use crate::drainage::NEVER;
 use crate::output::contract;
 use crate::output::tables::{self, PoreKeys};
-use crate::output::vtk::{pores_vtk, SavedStep};
+use crate::output::vtk::{pores_vtk, pores_vtu, SavedStep, LARGE_NETWORK_PORES};
 use crate::output::Staged;
+use rayon::prelude::*;
 
 /// Stages every output of `run` the scene asks for under `prefix`.
 pub(super) fn profile_outputs(
@@ -18,7 +21,10 @@ pub(super) fn profile_outputs(
     let net = &run.network;
     let result = &run.drainage.result;
     let name = |file: &str| format!("{prefix}{file}");
-    let keys: Vec<[u32; 4]> = (0..net.n_pores()).map(|p| net.pore_key(p)).collect();
+    let keys: Vec<[u32; 4]> = (0..net.n_pores())
+        .into_par_iter()
+        .map(|p| net.pore_key(p))
+        .collect();
     let keys = PoreKeys::Vertices(&keys);
     if output.network {
         tables::stage_network(staged, prefix, net);
@@ -50,7 +56,8 @@ pub(super) fn profile_outputs(
             tables::pore_events_csv(keys, ev)?,
         );
     }
-    if output.vtk {
+    let large = net.n_pores() > LARGE_NETWORK_PORES;
+    if output.vtk && (!large || output.large_outputs) {
         let n_steps = result.wrc.len();
         let steps: Vec<usize> = match &output.saved_steps {
             Some(v) => v.iter().copied().filter(|&k| k < n_steps).collect(),
@@ -70,17 +77,35 @@ pub(super) fn profile_outputs(
             plan.packing.len(),
             run.profile.name()
         );
-        staged.add(
-            &name("pores.vtk"),
-            pores_vtk(
-                net,
-                run.positions(&plan.packing),
-                &result.drained_step,
-                &result.trapped_step,
-                &saved,
-                &title,
-            ),
-        );
+        let positions = run.positions(&plan.packing);
+        let (d, t) = (&result.drained_step, &result.trapped_step);
+        let (file, bytes) = if large {
+            ("pores.vtu", pores_vtu(net, positions, d, t, &saved, &title))
+        } else {
+            let text = pores_vtk(net, positions, d, t, &saved, &title);
+            ("pores.vtk", text.into_bytes())
+        };
+        staged.add(&name(file), bytes);
     }
     Ok(())
+}
+
+/// The outputs the scene asks for that are skipped because the network is large (above
+/// [`LARGE_NETWORK_PORES`] pores without `[output] large_outputs`), for run.json.
+pub(super) fn skipped_large_outputs(plan: &Plan, runs: &[&ProfileRun]) -> Vec<&'static str> {
+    let output = &plan.scene.output;
+    let large = runs
+        .iter()
+        .any(|r| r.network.n_pores() > LARGE_NETWORK_PORES);
+    if !large || output.large_outputs {
+        return Vec::new();
+    }
+    let mut skipped = Vec::new();
+    if output.vtk {
+        skipped.push("pores.vtk");
+    }
+    if output.plots {
+        skipped.push("figures");
+    }
+    skipped
 }

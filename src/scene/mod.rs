@@ -39,6 +39,7 @@
 //! plots = true
 //! events = true               # exact profile: events.csv, pore_events.csv
 //! vtk = true                  # pores.vtk (ParaView)
+//! large_outputs = false       # VTK (as pores.vtu) and figures above 10⁶ pores (~160k spheres)
 //! force_steps = [0, 50, 149]  # forces.csv at these steps
 //!
 //! [deformation]               # a deformable skeleton: every key of coupling::CouplingParams,
@@ -368,6 +369,11 @@ pub struct OutputSection {
     /// `pores.vtk` for ParaView: the pores with their phase at the saved steps.
     #[serde(default = "yes")]
     pub vtk: bool,
+    /// The VTK file and the figures also for networks above
+    /// [`crate::output::vtk::LARGE_NETWORK_PORES`] pores (about 160 000 spheres), the VTK file
+    /// then as the binary `pores.vtu`; by default they are skipped there (run.json says so).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub large_outputs: bool,
     /// Steps whose phase distribution goes into the VTK file (default: every 10th and the
     /// last).
     pub saved_steps: Option<Vec<usize>>,
@@ -394,6 +400,7 @@ impl Default for OutputSection {
             plots: true,
             events: true,
             vtk: true,
+            large_outputs: false,
             saved_steps: None,
             force_steps: None,
         }
