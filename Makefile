@@ -3,7 +3,9 @@
 #   make run        the default scene: installs CGAL if missing, builds, runs, prints a summary
 #   make test       the test suite (what CI runs)
 #   make bench      Rust vs Yade timings, measured in the same run, printed as ratios (~25 min;
-#                   DEM_BENCH_40K=0, DEM_BENCH_PACK=0, COUPLED_BENCH_40K=0 skip the 40k rows)
+#                   DEM_BENCH_40K=0, DEM_BENCH_PACK=0, COUPLED_BENCH_40K=0 skip the 40k rows;
+#                   SCALE_BENCH=0 skips the whole-command rows, SCALE_1M=0 their 1M runs,
+#                   YADE_SCALE=1 adds Yade on the 320k and 1M tilings: ~30 min, ≥ 16 GB)
 #   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
 #   make reference  re-run Yade for every reference case (needs Yade)
 
@@ -64,6 +66,13 @@ bench: build deps-yade
 	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-dem-n5000.json yade -x -n yade-scripts/dem_bench.py
 	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-coupled-n1000 FORCE_STEPS=none yade -x -n yade-scripts/drainage_dem.py
 	DEM_BENCH_40K=$${DEM_BENCH_40K:-1} DEM_BENCH_PACK=$${DEM_BENCH_PACK:-1} $(CARGO) bench --bench network --bench drainage --bench dem --bench forces --bench coupled
+	if [ "$${YADE_SCALE:-0}" != 0 ]; then \
+	  python3 scripts/tile_packing.py reference-data/bench40k/packing.txt target/bench/tiled320k.txt 2 2 2; \
+	  python3 scripts/tile_packing.py reference-data/bench40k/packing.txt target/bench/tiled1m.txt 3 3 3; \
+	  STACK=unlimited scripts/yade_scale.sh target/bench/tiled320k.txt target/bench/yade-320k 2700 12; \
+	  STACK=unlimited RSS_KILL_GB=21 scripts/yade_scale.sh target/bench/tiled1m.txt target/bench/yade-1m 4800 0; \
+	fi
+	if [ "$${SCALE_BENCH:-1}" != 0 ]; then scripts/bench_scale.sh $(BIN); fi
 	python3 scripts/bench_report.py target/bench target/criterion
 
 clean-results:

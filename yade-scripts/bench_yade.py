@@ -42,9 +42,11 @@ n = scene.n
 e = scene.make_engine([0, 0, -1e8, 0, 0, 0])
 e.isPhaseTrapped = True
 scene_s = time.perf_counter() - t_scene
+print("scene built: %d bodies, %.3f s" % (n, scene_s), flush=True)
 t_init = time.perf_counter()
 e.initialization()
 initialization_s = time.perf_counter() - t_init
+print("initialization() %.3f s, %d cells" % (initialization_s, e.nCells()), flush=True)
 scene.check_engine_ids(e)
 e.surfaceTension = gamma
 
@@ -55,6 +57,8 @@ for pg in pgs:
     t_inv = time.perf_counter()
     e.invasion()
     invasion_s.append(time.perf_counter() - t_inv)
+    if len(invasion_s) % 10 == 0:
+        print("invasion() %d/%d, %.3f s so far" % (len(invasion_s), len(pgs), time.perf_counter() - t_loop), flush=True)
 loop_s = time.perf_counter() - t_loop
 
 result = {
