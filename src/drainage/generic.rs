@@ -81,22 +81,30 @@ pub enum GenericError {
     NoPores { path: PathBuf },
 }
 
-struct Table {
-    path: PathBuf,
-    rows: Vec<(u64, csv::StringRecord)>,
-    columns: Vec<usize>,
-}
-
-fn read_table(path: &Path, text: &str, wanted: &[&'static str]) -> Result<Table, GenericError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+/// Streams the rows of one table: `row(line, fields)` gets each record's wanted fields (trimmed)
+/// in the order of `wanted`. A structural CSV error anywhere in the file is reported before a
+/// value error of an earlier row (as when the whole table is read first): after `row` fails,
+/// the rest of the file is still scanned for one.
+fn for_each_row(
+    path: &Path,
+    text: &str,
+    wanted: &[&'static str],
+    mut row: impl FnMut(u64, &[&str]) -> Result<(), GenericError>,
+) -> Result<usize, GenericError> {
+    // Fields are trimmed of ASCII whitespace here rather than by the reader (whose trimming
+    // builds a new record per row).
+    let mut rdr = csv::ReaderBuilder::new().from_reader(text.as_bytes());
     let csv_err = |e: csv::Error| GenericError::Csv {
         path: path.to_path_buf(),
         line: e.position().map(|p| p.line()).unwrap_or(0),
         message: e.to_string(),
     };
-    let header = rdr.headers().map_err(csv_err)?.clone();
+    let header: Vec<String> = rdr
+        .byte_headers()
+        .map_err(csv_err)?
+        .iter()
+        .map(|h| trim(h).to_string())
+        .collect();
     let mut columns = Vec::with_capacity(wanted.len());
     for &w in wanted {
         let i = header
@@ -105,31 +113,54 @@ fn read_table(path: &Path, text: &str, wanted: &[&'static str]) -> Result<Table,
             .ok_or_else(|| GenericError::MissingColumn {
                 path: path.to_path_buf(),
                 column: w,
-                header: header.iter().collect::<Vec<_>>().join(","),
+                header: header.join(","),
             })?;
         columns.push(i);
     }
-    let mut rows = Vec::new();
-    for rec in rdr.records() {
-        let rec = rec.map_err(csv_err)?;
+    assert!(columns.len() <= 8, "at most 8 wanted columns");
+    let mut rec = csv::ByteRecord::new();
+    let mut rows = 0usize;
+    loop {
+        match rdr.read_byte_record(&mut rec) {
+            Err(e) => return Err(csv_err(e)),
+            Ok(false) => return Ok(rows),
+            Ok(true) => {}
+        }
         let line = rec.position().map(|p| p.line()).unwrap_or(0);
-        rows.push((line, rec));
+        let mut fields = [""; 8];
+        for (k, &c) in columns.iter().enumerate() {
+            fields[k] = trim(rec.get(c).unwrap_or(b""));
+        }
+        rows += 1;
+        if let Err(e) = row(line, &fields[..columns.len()]) {
+            loop {
+                match rdr.read_byte_record(&mut rec) {
+                    Err(c) => return Err(csv_err(c)),
+                    Ok(false) => return Err(e),
+                    Ok(true) => {}
+                }
+            }
+        }
     }
-    Ok(Table {
-        path: path.to_path_buf(),
-        rows,
-        columns,
-    })
 }
 
-impl Table {
-    fn field<'r>(&self, rec: &'r csv::StringRecord, c: usize) -> &'r str {
-        rec.get(self.columns[c]).unwrap_or("")
-    }
+/// A field without its surrounding ASCII whitespace (the text is a `str`, and the reader
+/// splits only at ASCII bytes, so a field is UTF-8).
+fn trim(f: &[u8]) -> &str {
+    std::str::from_utf8(f)
+        .unwrap_or("")
+        .trim_matches(|c: char| c.is_ascii_whitespace())
+}
 
+/// Names the file of a value error.
+struct Fields<'a> {
+    path: &'a Path,
+}
+
+impl Fields<'_> {
     fn bad(&self, line: u64, column: &'static str, value: &str, why: &'static str) -> GenericError {
         GenericError::BadValue {
-            path: self.path.clone(),
+            path: self.path.to_path_buf(),
             line,
             column,
             value: value.to_string(),
@@ -137,26 +168,12 @@ impl Table {
         }
     }
 
-    fn int(
-        &self,
-        line: u64,
-        rec: &csv::StringRecord,
-        c: usize,
-        name: &'static str,
-    ) -> Result<i64, GenericError> {
-        let v = self.field(rec, c);
+    fn int(&self, line: u64, v: &str, name: &'static str) -> Result<i64, GenericError> {
         v.parse::<i64>()
             .map_err(|_| self.bad(line, name, v, "is not an integer"))
     }
 
-    fn float(
-        &self,
-        line: u64,
-        rec: &csv::StringRecord,
-        c: usize,
-        name: &'static str,
-    ) -> Result<f64, GenericError> {
-        let v = self.field(rec, c);
+    fn float(&self, line: u64, v: &str, name: &'static str) -> Result<f64, GenericError> {
         let x = v
             .parse::<f64>()
             .map_err(|_| self.bad(line, name, v, "is not a number"))?;
@@ -166,18 +183,60 @@ impl Table {
         Ok(x)
     }
 
-    fn boolean(
-        &self,
-        line: u64,
-        rec: &csv::StringRecord,
-        c: usize,
-        name: &'static str,
-    ) -> Result<bool, GenericError> {
-        let v = self.field(rec, c);
-        match v.to_ascii_lowercase().as_str() {
-            "1" | "true" => Ok(true),
-            "0" | "false" => Ok(false),
-            _ => Err(self.bad(line, name, v, "is not a boolean (0/1/true/false)")),
+    fn boolean(&self, line: u64, v: &str, name: &'static str) -> Result<bool, GenericError> {
+        if v == "1" || v.eq_ignore_ascii_case("true") {
+            Ok(true)
+        } else if v == "0" || v.eq_ignore_ascii_case("false") {
+            Ok(false)
+        } else {
+            Err(self.bad(line, name, v, "is not a boolean (0/1/true/false)"))
+        }
+    }
+}
+
+/// Ids to row indices: while the ids are 0, 1, 2, … (OpenPNM's), the id is the index and
+/// nothing is stored; from the first other id on, a hash map (with the line of each id).
+#[derive(Default)]
+struct IdIndex {
+    /// Rows so far.
+    n: usize,
+    /// The lines of the rows while the ids are dense (to name a duplicate's first line).
+    lines: Vec<u64>,
+    map: Option<HashMap<i64, (u32, u64)>>,
+}
+
+impl IdIndex {
+    /// Adds the next row's id; the line of its first occurrence if it is a repeat.
+    fn insert(&mut self, id: i64, line: u64) -> Result<(), u64> {
+        if self.map.is_none() {
+            if id == self.n as i64 {
+                self.lines.push(line);
+                self.n += 1;
+                return Ok(());
+            }
+            let map: HashMap<i64, (u32, u64)> = self
+                .lines
+                .iter()
+                .enumerate()
+                .map(|(i, &l)| (i as i64, (i as u32, l)))
+                .collect();
+            self.map = Some(map);
+            self.lines = Vec::new();
+        }
+        let map = self.map.as_mut().expect("just made");
+        if let Some(&(_, first)) = map.get(&id) {
+            return Err(first);
+        }
+        map.insert(id, (self.n as u32, line));
+        self.n += 1;
+        Ok(())
+    }
+
+    /// The row of `id`.
+    fn get(&self, id: i64) -> Option<u32> {
+        match &self.map {
+            None => (0..self.n as i64).contains(&id).then_some(id as u32),
+            Some(m) => m.get(&id).map(|&(i, _)| i),
         }
     }
 }
@@ -204,47 +263,49 @@ pub fn parse_generic(
     throats_path: &Path,
     throats_text: &str,
 ) -> Result<GenericNetwork, GenericError> {
-    let pt = read_table(
+    let f = Fields { path: pores_path };
+    let mut pore_ids = Vec::new();
+    let mut index = IdIndex::default();
+    let mut volume = Vec::new();
+    let mut inlet = Vec::new();
+    let mut outlet = Vec::new();
+    let guess = pores_text.len() / 24;
+    pore_ids.reserve(guess);
+    volume.reserve(guess);
+    let n = for_each_row(
         pores_path,
         pores_text,
         &["id", "volume", "is_inlet", "is_outlet"],
+        |line, r| {
+            let id = f.int(line, r[0], "id")?;
+            let v = f.float(line, r[1], "volume")?;
+            if !v.is_finite() {
+                return Err(f.bad(line, "volume", r[1], "is not finite"));
+            }
+            if v < 0.0 {
+                return Err(f.bad(line, "volume", r[1], "is negative"));
+            }
+            let i = f.boolean(line, r[2], "is_inlet")?;
+            let o = f.boolean(line, r[3], "is_outlet")?;
+            index
+                .insert(id, line)
+                .map_err(|first_line| GenericError::DuplicateId {
+                    path: pores_path.to_path_buf(),
+                    line,
+                    id,
+                    first_line,
+                })?;
+            pore_ids.push(id);
+            volume.push(v);
+            inlet.push(i);
+            outlet.push(o);
+            Ok(())
+        },
     )?;
-    let n = pt.rows.len();
     if n == 0 {
         return Err(GenericError::NoPores {
             path: pores_path.to_path_buf(),
         });
-    }
-    let mut pore_ids = Vec::with_capacity(n);
-    let mut index: HashMap<i64, (u32, u64)> = HashMap::with_capacity(n);
-    let mut volume = Vec::with_capacity(n);
-    let mut inlet = Vec::with_capacity(n);
-    let mut outlet = Vec::with_capacity(n);
-    for (line, rec) in &pt.rows {
-        let line = *line;
-        let id = pt.int(line, rec, 0, "id")?;
-        let v = pt.float(line, rec, 1, "volume")?;
-        if !v.is_finite() {
-            return Err(pt.bad(line, "volume", pt.field(rec, 1), "is not finite"));
-        }
-        if v < 0.0 {
-            return Err(pt.bad(line, "volume", pt.field(rec, 1), "is negative"));
-        }
-        let i = pt.boolean(line, rec, 2, "is_inlet")?;
-        let o = pt.boolean(line, rec, 3, "is_outlet")?;
-        if let Some(&(_, first_line)) = index.get(&id) {
-            return Err(GenericError::DuplicateId {
-                path: pt.path.clone(),
-                line,
-                id,
-                first_line,
-            });
-        }
-        index.insert(id, (pore_ids.len() as u32, line));
-        pore_ids.push(id);
-        volume.push(v);
-        inlet.push(i);
-        outlet.push(o);
     }
     if !inlet.iter().any(|&b| b) {
         return Err(GenericError::NoInlet {
@@ -252,55 +313,52 @@ pub fn parse_generic(
         });
     }
 
-    let tt = read_table(
+    let f = Fields { path: throats_path };
+    let guess = throats_text.len() / 32;
+    let mut throat_ids = Vec::with_capacity(guess);
+    let mut seen = IdIndex::default();
+    let mut throat_pores = Vec::with_capacity(guess);
+    let mut entry = Vec::with_capacity(guess);
+    for_each_row(
         throats_path,
         throats_text,
         &["id", "pore1", "pore2", "entry_pressure"],
-    )?;
-    let mut throat_ids = Vec::with_capacity(tt.rows.len());
-    let mut seen: HashMap<i64, u64> = HashMap::with_capacity(tt.rows.len());
-    let mut throat_pores = Vec::with_capacity(tt.rows.len());
-    let mut entry = Vec::with_capacity(tt.rows.len());
-    for (line, rec) in &tt.rows {
-        let line = *line;
-        let id = tt.int(line, rec, 0, "id")?;
-        let mut ends = [0u32; 2];
-        let mut raw = [0i64; 2];
-        for (k, name) in [(1usize, "pore1"), (2, "pore2")] {
-            let pid = tt.int(line, rec, k, name)?;
-            raw[k - 1] = pid;
-            ends[k - 1] = index
-                .get(&pid)
-                .ok_or(GenericError::UnknownPore {
-                    path: tt.path.clone(),
+        |line, r| {
+            let id = f.int(line, r[0], "id")?;
+            let mut ends = [0u32; 2];
+            let mut raw = [0i64; 2];
+            for (k, name) in [(1usize, "pore1"), (2, "pore2")] {
+                let pid = f.int(line, r[k], name)?;
+                raw[k - 1] = pid;
+                ends[k - 1] = index.get(pid).ok_or(GenericError::UnknownPore {
+                    path: throats_path.to_path_buf(),
                     line,
                     column: name,
                     id: pid,
-                })?
-                .0;
-        }
-        if ends[0] == ends[1] {
-            return Err(GenericError::SelfLoop {
-                path: tt.path.clone(),
-                line,
-                id,
-                pore: raw[0],
-            });
-        }
-        let e = tt.float(line, rec, 3, "entry_pressure")?;
-        if let Some(&first_line) = seen.get(&id) {
-            return Err(GenericError::DuplicateId {
-                path: tt.path.clone(),
-                line,
-                id,
-                first_line,
-            });
-        }
-        seen.insert(id, line);
-        throat_ids.push(id);
-        throat_pores.push(ends);
-        entry.push(e);
-    }
+                })?;
+            }
+            if ends[0] == ends[1] {
+                return Err(GenericError::SelfLoop {
+                    path: throats_path.to_path_buf(),
+                    line,
+                    id,
+                    pore: raw[0],
+                });
+            }
+            let e = f.float(line, r[3], "entry_pressure")?;
+            seen.insert(id, line)
+                .map_err(|first_line| GenericError::DuplicateId {
+                    path: throats_path.to_path_buf(),
+                    line,
+                    id,
+                    first_line,
+                })?;
+            throat_ids.push(id);
+            throat_pores.push(ends);
+            entry.push(e);
+            Ok(())
+        },
+    )?;
 
     let reservoir: Vec<bool> = (0..n).map(|p| inlet[p] || outlet[p]).collect();
     Ok(GenericNetwork {
