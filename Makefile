@@ -65,7 +65,7 @@ bench: build deps-yade
 	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-dem-n1000.json yade -x -n yade-scripts/dem_bench.py
 	PACKING=reference-data/n5000/packing.txt OUT=target/bench/yade-dem-n5000.json yade -x -n yade-scripts/dem_bench.py
 	PACKING=reference-data/n1000/packing.txt OUT=target/bench/yade-coupled-n1000 FORCE_STEPS=none yade -x -n yade-scripts/drainage_dem.py
-	DEM_BENCH_40K=$${DEM_BENCH_40K:-1} DEM_BENCH_PACK=$${DEM_BENCH_PACK:-1} $(CARGO) bench --bench network --bench drainage --bench dem --bench forces --bench coupled
+	DEM_BENCH_40K=$${DEM_BENCH_40K:-1} DEM_BENCH_PACK=$${DEM_BENCH_PACK:-1} $(CARGO) bench --bench network --bench drainage --bench io --bench dem --bench forces --bench coupled
 	if [ "$${YADE_SCALE:-0}" != 0 ]; then \
 	  python3 scripts/tile_packing.py reference-data/bench40k/packing.txt target/bench/tiled320k.txt 2 2 2; \
 	  python3 scripts/tile_packing.py reference-data/bench40k/packing.txt target/bench/tiled1m.txt 3 3 3; \

@@ -23,6 +23,21 @@ def criterion_mean_s(crit_dir, group, bench_id):
         return json.load(f)["mean"]["point_estimate"] * 1e-9
 
 
+def criterion_mb_s(crit_dir, group, bench_id):
+    """Throughput (MB/s) of a criterion benchmark with Throughput::Bytes, or None."""
+    safe = bench_id.replace("/", "_")
+    base = os.path.join(crit_dir, group, safe, "new")
+    est, bench = os.path.join(base, "estimates.json"), os.path.join(base, "benchmark.json")
+    if not (os.path.exists(est) and os.path.exists(bench)):
+        return None
+    with open(bench) as f:
+        tp = json.load(f).get("throughput") or {}
+    with open(est) as f:
+        mean_s = json.load(f)["mean"]["point_estimate"] * 1e-9
+    n = tp.get("Bytes")
+    return n / mean_s / 1e6 if n else None
+
+
 def yade_timing(bench_dir, case, key):
     path = os.path.join(bench_dir, "yade-%s.json" % case)
     if not os.path.exists(path):
@@ -69,6 +84,14 @@ def main():
     y = yade_run_timing(bench_dir, "yade-coupled-n1000", "total_s")
     ratio = "%.1f×" % (y / rust) if (rust and y) else "—"
     print("%-62s %12s %12s %9s" % ("coupled drainage, N=1000, 150 steps (whole run)", fmt(rust), fmt(y), ratio))
+    print()
+    print("Reading and writing, N=40k (criterion, MB/s; target >= 150)")
+    for label, bid in [("read packing (parse + validate)", "bench40k/read-packing"),
+                       ("read generic network CSVs", "bench40k/read-generic"),
+                       ("write pores.csv + throats.csv", "bench40k/write-network-csv"),
+                       ("write pore_states.csv", "bench40k/write-pore-states")]:
+        mb = criterion_mb_s(crit_dir, "io", bid)
+        print("%-62s %12s" % (label, "—" if mb is None else "%.0f MB/s" % mb))
     for extra in sorted(glob.glob(os.path.join(bench_dir, "rows-*.txt"))):
         with open(extra) as f:
             sys.stdout.write(f.read())

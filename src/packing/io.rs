@@ -232,13 +232,13 @@ fn line_chunks(text: &str, n: usize) -> Vec<&str> {
 
 /// Parse and validate packing text; `file` names the source in error messages.
 ///
-/// Runs of whole lines (about 1 MB each) are parsed in parallel and joined in file order; the
+/// Runs of whole lines (about 256 kB each) are parsed in parallel and joined in file order; the
 /// first faulty line of the file is the one reported, as a line-by-line reader would.
 pub fn parse_packing(
     text: &str,
     file: &Path,
 ) -> Result<(Packing, Vec<PackingWarning>), PackingError> {
-    parse_in_chunks(text, file, (text.len() >> 20).clamp(1, 256))
+    parse_in_chunks(text, file, (text.len() >> 18).clamp(1, 1024))
 }
 
 fn parse_in_chunks(
