@@ -192,10 +192,8 @@ pub(crate) fn forward_steps(g: &Graph, pcs: &[f64]) -> Vec<u32> {
         }
     };
     let mut queue: Vec<u32> = Vec::new();
-    for p in 0..n {
-        if g.class[p] == Class::NwReservoir {
-            entered[p] = true;
-        }
+    for (e, &class) in entered.iter_mut().zip(&g.class) {
+        *e = class == Class::NwReservoir;
     }
     for p in 0..n {
         if g.class[p] == Class::NwReservoir {
