@@ -16,6 +16,7 @@ pub mod network;
 pub mod output;
 pub mod packing;
 pub mod pipeline;
+mod prefetch;
 pub mod profile;
 pub mod scene;
 pub mod triangulation;

@@ -38,20 +38,21 @@ fn tables_of(packing: &Packing, profile: Profile, events: bool) -> Vec<String> {
     out
 }
 
-fn serial<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+/// Runs `f` on a pool of `threads` threads.
+fn on<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
+        .num_threads(threads)
         .build()
         .unwrap()
         .install(f)
 }
 
+fn serial<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    on(1, f)
+}
+
 fn parallel<T: Send>(f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(4)
-        .build()
-        .unwrap()
-        .install(f)
+    on(4, f)
 }
 
 fn assert_same(a: &[String], b: &[String], what: &str) {

@@ -205,17 +205,7 @@ mod imp {
 
 pub(crate) use imp::{Mask2, F2};
 
-/// Ask for the cache line holding `*p` ahead of its use (a hint; nothing on other targets).
-#[inline(always)]
-pub(crate) fn prefetch<T>(p: *const T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults, whatever the address; SSE is part of the x86-64 baseline
-    unsafe {
-        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
-}
+pub(crate) use crate::prefetch::prefetch;
 
 /// `N` `f64` lanes and a per-lane condition: what the contact law needs of a lane type.
 pub(crate) trait Lanes<const N: usize>:

@@ -5,6 +5,7 @@
 //! CSV reader builds one from OpenPNM-style arrays. Nothing here knows about geometry.
 
 use super::DrainageError;
+pub(crate) use crate::prefetch::prefetch;
 
 /// A pore network reduced to what drainage needs: struct of arrays, indexed by pore and throat.
 ///
@@ -220,18 +221,6 @@ pub(crate) struct Adjacent {
     pub throat: u32,
     /// The pore on the other side.
     pub pore: u32,
-}
-
-/// Asks for the cache line holding `*p` ahead of its use (a hint; nothing on other targets).
-#[inline(always)]
-pub(crate) fn prefetch<T>(p: *const T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: a prefetch never faults, whatever the address; SSE is part of the x86-64 baseline
-    unsafe {
-        std::arch::x86_64::_mm_prefetch(p as *const i8, std::arch::x86_64::_MM_HINT_T0);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
 }
 
 /// [`ordered_bits`] of `+inf`.

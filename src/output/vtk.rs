@@ -45,6 +45,17 @@ pub fn phase_code(
     }
 }
 
+/// [`phase_code`] of pore `c` of `net` at `step`.
+fn phase_of(net: &PoreNetwork, drained: &[i32], trapped: &[i32], c: usize, step: i32) -> u8 {
+    phase_code(
+        drained[c],
+        trapped[c],
+        net.pore_touches_w[c],
+        net.pore_touches_nw[c],
+        step,
+    )
+}
+
 /// One saved step: its index and label.
 pub struct SavedStep {
     pub step: i32,
@@ -151,13 +162,7 @@ pub fn pores_vtk(
     for st in saved {
         let name = format!("phase_{}", st.label);
         int_array(&mut s, &name, &|c| {
-            phase_code(
-                drained_step[c],
-                trapped_step[c],
-                net.pore_touches_w[c],
-                net.pore_touches_nw[c],
-                st.step,
-            ) as i64
+            phase_of(net, drained_step, trapped_step, c, st.step) as i64
         });
     }
     s
@@ -297,15 +302,7 @@ pub fn pores_vtu(
     for st in saved {
         let phase: Vec<u8> = (0..n_cells)
             .into_par_iter()
-            .map(|c| {
-                phase_code(
-                    drained_step[c],
-                    trapped_step[c],
-                    net.pore_touches_w[c],
-                    net.pore_touches_nw[c],
-                    st.step,
-                )
-            })
+            .map(|c| phase_of(net, drained_step, trapped_step, c, st.step))
             .collect();
         f.array("UInt8", &format!("phase_{}", st.label), 1, &phase);
     }
