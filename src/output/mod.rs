@@ -95,16 +95,19 @@ impl Staged {
         }
     }
 
-    /// Writes every staged file into `dir` (each atomically), creating `dir` if needed.
+    /// Writes every staged file into `dir` (each atomically), creating `dir` if needed. The
+    /// files are written concurrently, so their flushes to disk overlap.
     pub fn commit(self, dir: &Path) -> std::io::Result<Vec<std::path::PathBuf>> {
+        use rayon::prelude::*;
         std::fs::create_dir_all(dir)?;
-        let mut written = Vec::new();
-        for (name, bytes) in self.files {
-            let path = dir.join(&name);
-            write_atomic(&path, &bytes)?;
-            written.push(path);
-        }
-        Ok(written)
+        self.files
+            .into_par_iter()
+            .map(|(name, bytes)| {
+                let path = dir.join(&name);
+                write_atomic(&path, &bytes)?;
+                Ok(path)
+            })
+            .collect()
     }
 }
 
