@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::Command;
 use twophase::drainage::{drain_stepped, Normalisation, Rules, Schedule};
 use twophase::network::build_network;
-use twophase::output::vtk::{pores_vtu, SavedStep};
+use twophase::output::vtk::{pores_vtu, PoreFrames, SavedStep};
 use twophase::packing::read_packing;
 use twophase::profile::{NetworkOptions, Profile};
 
@@ -64,14 +64,14 @@ fn vtu_reads_back_with_meshio() {
             label: "step0029".into(),
         },
     ];
-    let bytes = pores_vtu(
-        &net,
-        &packing,
-        &r.drained_step,
-        &r.trapped_step,
-        &saved,
-        "test",
-    );
+    let bytes = pores_vtu(&PoreFrames {
+        net: &net,
+        packing: &packing,
+        drained_step: &r.drained_step,
+        trapped_step: &r.trapped_step,
+        saved: &saved,
+        title: "test",
+    });
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("pores.vtu");
     std::fs::write(&file, &bytes).unwrap();

@@ -45,6 +45,42 @@ pub fn phase_code(
     }
 }
 
+/// What both VTK writers draw: the network on its grain positions, each pore's drained and
+/// trapped step, the steps whose phases are saved, a title.
+#[derive(Clone, Copy)]
+pub struct PoreFrames<'a> {
+    pub net: &'a PoreNetwork,
+    pub packing: &'a Packing,
+    pub drained_step: &'a [i32],
+    pub trapped_step: &'a [i32],
+    pub saved: &'a [SavedStep],
+    pub title: &'a str,
+}
+
+/// The parts of [`PoreFrames`], for a writer's body.
+type Parts<'a> = (
+    &'a PoreNetwork,
+    &'a Packing,
+    &'a [i32],
+    &'a [i32],
+    &'a [SavedStep],
+    &'a str,
+);
+
+impl<'a> PoreFrames<'a> {
+    fn parts(&self) -> Parts<'a> {
+        let f = *self;
+        (
+            f.net,
+            f.packing,
+            f.drained_step,
+            f.trapped_step,
+            f.saved,
+            f.title,
+        )
+    }
+}
+
 /// [`phase_code`] of pore `c` of `net` at `step`.
 fn phase_of(net: &PoreNetwork, drained: &[i32], trapped: &[i32], c: usize, step: i32) -> u8 {
     phase_code(
@@ -105,14 +141,8 @@ fn reservoir_code(net: &PoreNetwork, p: usize) -> u8 {
 
 /// The legacy-VTK text of the network, with `drained_step`, `trapped_step`, `reservoir`,
 /// `void_volume` and one `phase_<label>` array per saved step (codes of [`phase_code`]).
-pub fn pores_vtk(
-    net: &PoreNetwork,
-    packing: &Packing,
-    drained_step: &[i32],
-    trapped_step: &[i32],
-    saved: &[SavedStep],
-    title: &str,
-) -> String {
+pub fn pores_vtk(frames: &PoreFrames) -> String {
+    let (net, packing, drained_step, trapped_step, saved, title) = frames.parts();
     let n_cells = net.n_pores();
     let mut s = String::with_capacity(n_cells * 330);
     let _ = writeln!(
@@ -205,14 +235,8 @@ fn le_bytes<T: Copy + Send + Sync, const W: usize>(
 /// [`pores_vtk`] (`drained_step`, `trapped_step` as Int32, `n_walls`, `reservoir` and the
 /// phases as UInt8, `void_volume` as Float64). Little-endian, raw appended data with UInt64
 /// block headers, Int32 connectivity and offsets (Int64 when the counts need it).
-pub fn pores_vtu(
-    net: &PoreNetwork,
-    packing: &Packing,
-    drained_step: &[i32],
-    trapped_step: &[i32],
-    saved: &[SavedStep],
-    title: &str,
-) -> Vec<u8> {
+pub fn pores_vtu(frames: &PoreFrames) -> Vec<u8> {
+    let (net, packing, drained_step, trapped_step, saved, title) = frames.parts();
     let n = net.n_spheres;
     let n_cells = net.n_pores();
     // wall points: one per wall vertex of each cell, numbered after the spheres in cell order

@@ -6,7 +6,7 @@ use super::{JobError, Plan, ProfileRun};
 use crate::drainage::NEVER;
 use crate::output::contract;
 use crate::output::tables::{self, PoreKeys};
-use crate::output::vtk::{pores_vtk, pores_vtu, SavedStep, LARGE_NETWORK_PORES};
+use crate::output::vtk::{pores_vtk, pores_vtu, PoreFrames, SavedStep, LARGE_NETWORK_PORES};
 use crate::output::Staged;
 use rayon::prelude::*;
 
@@ -77,13 +77,18 @@ pub(super) fn profile_outputs(
             plan.packing.len(),
             run.profile.name()
         );
-        let positions = run.positions(&plan.packing);
-        let (d, t) = (&result.drained_step, &result.trapped_step);
+        let frames = PoreFrames {
+            net,
+            packing: run.positions(&plan.packing),
+            drained_step: &result.drained_step,
+            trapped_step: &result.trapped_step,
+            saved: &saved,
+            title: &title,
+        };
         let (file, bytes) = if large {
-            ("pores.vtu", pores_vtu(net, positions, d, t, &saved, &title))
+            ("pores.vtu", pores_vtu(&frames))
         } else {
-            let text = pores_vtk(net, positions, d, t, &saved, &title);
-            ("pores.vtk", text.into_bytes())
+            ("pores.vtk", pores_vtk(&frames).into_bytes())
         };
         staged.add(&name(file), bytes);
     }
