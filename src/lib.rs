@@ -18,6 +18,7 @@ pub mod output;
 pub mod pack;
 pub mod packing;
 pub mod pipeline;
+mod prefetch;
 pub mod profile;
 pub mod scene;
 pub mod study;

@@ -5,6 +5,7 @@
 //! CSV reader builds one from OpenPNM-style arrays. Nothing here knows about geometry.
 
 use super::DrainageError;
+pub(crate) use crate::prefetch::prefetch;
 
 /// A pore network reduced to what drainage needs: struct of arrays, indexed by pore and throat.
 ///
@@ -305,6 +306,23 @@ impl Graph {
     /// The throat ends of pore `p`.
     pub fn neighbours(&self, p: usize) -> &[Adjacent] {
         &self.adj[self.offsets[p] as usize..self.offsets[p + 1] as usize]
+    }
+
+    /// Asks for the cache line of pore `p`'s offset (a hint, ahead of [`Graph::prefetch_ends`]).
+    #[inline(always)]
+    pub fn prefetch_offset(&self, p: usize) {
+        prefetch(&self.offsets[p]);
+    }
+
+    /// Asks for the cache lines of pore `p`'s throat ends (reads its offset). Pores are visited
+    /// in no spatial order, so the algorithms that know which pores come next say so ahead.
+    #[inline(always)]
+    pub fn prefetch_ends(&self, p: usize) {
+        let o = self.offsets[p] as usize;
+        if let Some(a) = self.adj.get(o) {
+            prefetch(a);
+            prefetch(self.adj.as_ptr().wrapping_add(o + 3));
+        }
     }
 }
 

@@ -16,6 +16,7 @@
 
 use super::contract::RUN_JSON;
 use super::Staged;
+use rayon::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -94,7 +95,8 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         std::fs::create_dir_all(d).map_err(io_error(d))?;
     }
     let mut f = std::fs::File::create(path).map_err(io_error(path))?;
-    f.write_all(bytes).map_err(io_error(path))
+    f.write_all(bytes).map_err(io_error(path))?;
+    f.sync_all().map_err(io_error(path))
 }
 
 /// A results directory being written.
@@ -182,16 +184,21 @@ impl Transaction {
             .files
             .into_iter()
             .partition(|(name, _)| Path::new(name).file_name() == Some(RUN_JSON.as_ref()));
-        for (name, bytes) in files.iter().chain(&markers) {
+        // the tables first, run.json (the commit marker) after them; the files of each group
+        // in parallel so their flushes to disk overlap
+        for group in [&files, &markers] {
             let _held = active();
-            write_file(&self.staging.join(name), bytes).map_err(|e| match e {
-                // name the file as the user will look for it
-                WriteError::Io { path, source } => WriteError::Io {
-                    path: self.final_path(&path),
-                    source,
-                },
-                other => other,
-            })?;
+            group
+                .par_iter()
+                .try_for_each(|(name, bytes)| write_file(&self.staging.join(name), bytes))
+                .map_err(|e| match e {
+                    // name the file as the user will look for it
+                    WriteError::Io { path, source } => WriteError::Io {
+                        path: self.final_path(&path),
+                        source,
+                    },
+                    other => other,
+                })?;
         }
         let mut active = active();
         let old = sibling(&self.target, "old");

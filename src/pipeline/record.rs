@@ -131,13 +131,16 @@ impl Timings {
 pub(crate) fn network_timings(t: &NetworkTimings) -> Timings {
     Timings::default()
         .with("triangulation_s", t.triangulation_s)
+        .with("triangulation_cgal_s", t.triangulation_cgal_s)
+        .with("triangulation_copy_s", t.triangulation_copy_s)
         .with("volumes_s", t.volumes_s)
         .with("body_radius_s", t.body_radius_s)
         .with("throats_s", t.throats_s)
 }
 
 /// The `run.json` of one profile of a scene.
-pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
+/// `render_s`: the time its tables and VTK file took to render (before they are written).
+pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun, render_s: f64) -> Record {
     let scene = plan.scene;
     let method = plan.method(run.profile);
     let mut record = Record::new()
@@ -167,6 +170,7 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
             network_timings(&run.network.timings)
                 .with("read_s", plan.read_s)
                 .with("drainage_s", run.drainage_s)
+                .with("render_s", render_s)
                 .with("forces_precompute_s", run.forces_s.map(|t| t.0))
                 .with("forces_evaluate_s", run.forces_s.map(|t| t.1))
                 .with("profile_s", run.profile_s),
@@ -180,6 +184,15 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
                 })
             }),
         );
+    let skipped = super::stage::skipped_large_outputs(plan, &[run]);
+    if !skipped.is_empty() {
+        record = record.set(
+            "skipped_outputs",
+            json!({"files": skipped, "why": format!(
+                "more than {} pores; [output] large_outputs = true writes them (pores.vtu)",
+                crate::output::vtk::LARGE_NETWORK_PORES)}),
+        );
+    }
     if let Some(c) = &run.coupled {
         record = record.set(
             "deformation",
