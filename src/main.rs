@@ -269,6 +269,11 @@ fn print_scene_run(run: &twophase::pipeline::SceneRun) {
         eprintln!("warning: {w}");
     }
     for r in &run.runs {
+        for w in r.checks.warnings() {
+            eprintln!("warning: {} profile: {w}", r.profile.name());
+        }
+    }
+    for r in &run.runs {
         let net = &r.network;
         let t = &net.timings;
         let last = r.drainage.result.wrc.last();
@@ -302,6 +307,9 @@ fn network(a: &NetworkArgs) -> anyhow::Result<ExitCode> {
         twophase::pipeline::network_job(&a.packing, &a.out, a.profile, ReservoirFaces::default())?;
     for w in &job.warnings {
         eprintln!("warning: {}: {w}", a.packing.display());
+    }
+    for w in job.checks.warnings() {
+        eprintln!("warning: {w}");
     }
     let net = &job.network;
     let by = net.pores_by_walls();

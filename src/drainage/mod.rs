@@ -52,8 +52,18 @@ pub enum DrainageError {
         pores: [u32; 2],
         n_pores: usize,
     },
-    #[error("schedule step {step}: pc {value} is not finite")]
+    #[error(
+        "schedule step {step}: pc {value:e} must be a finite number > 0 (a capillary pressure)"
+    )]
     BadPressure { step: usize, value: f64 },
+    #[error("schedule step {step}: pc {pc:e} gives the normalised pc̄ = pc·L/γ = {pc_norm:e}: out of range of double precision")]
+    BadNormalisedPressure { step: usize, pc: f64, pc_norm: f64 },
+    #[error("no pore counts in the saturation ({n_pores} pores, {n_counted} counted, total volume {volume}): every pore touches a wall or a reservoir face, so sw is undefined; use a larger packing or other reservoir faces")]
+    NoInteriorPore {
+        n_pores: usize,
+        n_counted: usize,
+        volume: f64,
+    },
     #[error("schedule step {step}: pc {value} is below the previous step's {previous}; schedules must not decrease")]
     DecreasingSchedule {
         step: usize,
@@ -95,6 +105,7 @@ pub fn drain(
     schedule: Option<&Schedule>,
     norm: Normalisation,
 ) -> Result<Drainage, DrainageError> {
+    net.check_saturation_set()?;
     match options.trapping_at {
         TrappingAt::StepEnd => {
             let result = match schedule {

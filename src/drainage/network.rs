@@ -56,6 +56,24 @@ impl DrainageNetwork {
         self.touches_w[pore] || self.touches_nw[pore]
     }
 
+    /// The saturation has something to weigh: some pore counts in `sw` and their volume is
+    /// positive (else every sw is 0/0).
+    pub fn check_saturation_set(&self) -> Result<(), DrainageError> {
+        let counted: Vec<f64> = (0..self.n_pores().min(self.in_saturation.len()))
+            .filter(|&p| self.in_saturation[p])
+            .map(|p| self.pore_volume[p])
+            .collect();
+        let volume: f64 = counted.iter().sum();
+        if volume.is_nan() || volume <= 0.0 {
+            return Err(DrainageError::NoInteriorPore {
+                n_pores: self.n_pores(),
+                n_counted: counted.len(),
+                volume,
+            });
+        }
+        Ok(())
+    }
+
     /// Checks array lengths, throat endpoints and volumes.
     pub fn validate(&self) -> Result<(), DrainageError> {
         let n = self.n_pores();

@@ -155,11 +155,18 @@ impl Schedule {
         self.pc.is_empty()
     }
 
-    /// Finite and non-decreasing.
+    /// Finite, > 0 and non-decreasing, with a finite normalised value.
     pub fn validate(&self) -> Result<(), DrainageError> {
         for (i, &p) in self.pc.iter().enumerate() {
-            if !p.is_finite() {
+            if !(p.is_finite() && p > 0.0) {
                 return Err(DrainageError::BadPressure { step: i, value: p });
+            }
+            if !self.pc_norm[i].is_finite() {
+                return Err(DrainageError::BadNormalisedPressure {
+                    step: i,
+                    pc: p,
+                    pc_norm: self.pc_norm[i],
+                });
             }
             if i > 0 && p < self.pc[i - 1] {
                 return Err(DrainageError::DecreasingSchedule {

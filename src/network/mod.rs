@@ -7,9 +7,11 @@
 //! ([`PoreNetwork::drainage_input`]). It knows nothing of invasion, forces or files.
 
 mod build;
+mod checks;
 mod drainage_input;
 
 pub use build::{build_network, NetworkError};
+pub use checks::NetworkChecks;
 
 use crate::profile::NetworkOptions;
 use crate::walls::WallSpheres;

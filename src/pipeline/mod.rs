@@ -28,7 +28,7 @@ use crate::drainage::{
     drain, Drainage, DrainageError, DrainageNetwork, Normalisation, Rules, ScheduleSpec,
 };
 use crate::forces::BodyForces;
-use crate::network::{build_network, NetworkError, PoreNetwork, ReservoirFaces};
+use crate::network::{build_network, NetworkChecks, NetworkError, PoreNetwork, ReservoirFaces};
 use crate::output::contract;
 use crate::output::plot::PlotError;
 use crate::output::tables::{self, PoreKeys, TableError};
@@ -81,6 +81,7 @@ pub enum JobError {
 pub struct NetworkJob {
     pub packing: Packing,
     pub network: PoreNetwork,
+    pub checks: NetworkChecks,
     pub warnings: Vec<PackingWarning>,
     pub read_s: f64,
     pub write_s: f64,
@@ -112,13 +113,14 @@ pub fn network_job(
     tables::stage_network(&mut staged, "", &network);
     let write_s = t_write.elapsed().as_secs_f64();
     let total_s = start.elapsed().as_secs_f64();
+    let checks = network.checks(&packing);
     let record = Record::new()
         .cgal()
         .set("profile", profile.name())
         .set("options", serde_json::json!({ "network": options }))
         .set("packing", packing_path.display().to_string())
         .network(&network)
-        .warnings(&warnings)
+        .warnings(&warnings, Some(&checks))
         .timings(
             record::network_timings(&network.timings)
                 .with("read_s", read_s)
@@ -130,6 +132,7 @@ pub fn network_job(
     Ok(NetworkJob {
         packing,
         network,
+        checks,
         warnings,
         read_s,
         write_s,
@@ -156,6 +159,8 @@ pub struct ProfileRun {
     pub coupled: Option<CoupledOutcome>,
     /// Wall-clock time of the whole profile (network, drainage, forces, DEM), seconds.
     pub profile_s: f64,
+    /// The network's validity report.
+    pub checks: NetworkChecks,
 }
 
 impl ProfileRun {

@@ -155,7 +155,12 @@ impl<'a> Plan<'a> {
             file: self.scene.packing.clone(),
             source,
         })?;
+        let checks = sim
+            .drained
+            .network
+            .checks(sim.coupled.as_ref().map_or(&self.packing, |c| &c.start));
         Ok(ProfileRun {
+            checks,
             profile,
             options: method.options,
             dir: out.join(self.prefix(profile)),

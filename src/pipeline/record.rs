@@ -4,7 +4,7 @@
 
 use super::{Plan, ProfileRun};
 use crate::drainage::{Drainage, Rules};
-use crate::network::{NetworkTimings, PoreNetwork};
+use crate::network::{NetworkChecks, NetworkTimings, PoreNetwork};
 use crate::output::{command_line, utc_now};
 use crate::packing::PackingWarning;
 use crate::walls::WALL_NAMES;
@@ -79,11 +79,18 @@ impl Record {
         )
     }
 
-    pub fn warnings(self, warnings: &[PackingWarning]) -> Record {
-        self.set(
-            "warnings",
-            warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-        )
+    /// The packing's warnings and the network's checks (counts in `checks`, one line per kind
+    /// found in `warnings`).
+    pub fn warnings(self, warnings: &[PackingWarning], checks: Option<&NetworkChecks>) -> Record {
+        let mut lines: Vec<String> = warnings.iter().map(|w| w.to_string()).collect();
+        if let Some(c) = checks {
+            lines.extend(c.warnings());
+        }
+        let record = self.set("warnings", lines);
+        match checks {
+            Some(c) => record.set("checks", c),
+            None => record,
+        }
     }
 
     /// The last step of the drainage (`null` without steps).
@@ -165,7 +172,7 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun, render_s: f64) -> Recor
         .set("schedule", &plan.schedule_json)
         .network(&run.network)
         .final_state(&run.drainage)
-        .warnings(&plan.warnings)
+        .warnings(&plan.warnings, Some(&run.checks))
         .timings(
             network_timings(&run.network.timings)
                 .with("read_s", plan.read_s)

@@ -228,8 +228,10 @@ impl ScheduleSetting {
                 if pc.is_empty() {
                     return Err("`pc` is empty".into());
                 }
-                if let Some(x) = pc.iter().find(|x| !x.is_finite()) {
-                    return Err(format!("`pc` has the non-finite value {x}"));
+                if let Some(x) = pc.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                    return Err(format!(
+                        "`pc` has the value {x}: capillary pressures are finite numbers > 0"
+                    ));
                 }
                 for (i, w) in pc.windows(2).enumerate() {
                     if w[1] < w[0] {
@@ -246,11 +248,12 @@ impl ScheduleSetting {
                 if !(start.is_finite()
                     && step.is_finite()
                     && end.is_finite()
+                    && start > 0.0
                     && step > 0.0
                     && end > start)
                 {
                     return Err(format!(
-                        "start {start}, step {step}, end {end}: need finite values, step > 0, end > start"
+                        "start {start}, step {step}, end {end}: need finite values, start > 0 (a capillary pressure), step > 0, end > start"
                     ));
                 }
             }

@@ -1,0 +1,110 @@
+//! The validity report of a network: what a user must know before trusting it (pores with a
+//! negative or zero void volume, cells of zero volume, body radii too big for their cell,
+//! throats that can never be invaded, pores with no throat). Counted, never corrected: the
+//! profile decides the numbers, this says where they are unphysical.
+
+use super::PoreNetwork;
+use crate::packing::Packing;
+use serde::Serialize;
+
+/// Counts of unphysical or suspicious entries of a network (run.json `checks`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct NetworkChecks {
+    /// Pores whose void volume is < 0 (the solid counted exceeds the cell).
+    pub negative_void_volume: usize,
+    /// The most negative void volume, when there is one.
+    pub min_void_volume: Option<f64>,
+    /// Pores whose void volume is exactly 0.
+    pub zero_void_volume: usize,
+    /// Cells whose volume is ≤ 1e-12 of the mean |volume| (flat cells).
+    pub zero_volume_cells: usize,
+    /// Pores whose body radius exceeds the largest distance between the cell's sphere centres
+    /// (a sphere that cannot lie inside the cell).
+    pub body_radius_beyond_cell: usize,
+    /// Throats whose entry radius is ≤ 0 or NaN (never invaded).
+    pub non_positive_entry_radius: usize,
+    /// Pores without a throat (never reached by the invasion; trapped if interior).
+    pub isolated_pores: usize,
+}
+
+impl NetworkChecks {
+    /// One line per kind found, for stderr and run.json `warnings`.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.negative_void_volume > 0 {
+            out.push(format!(
+                "network: {} pores with a negative void volume (most negative {:.3e})",
+                self.negative_void_volume,
+                self.min_void_volume.unwrap_or(f64::NAN)
+            ));
+        }
+        for (n, what) in [
+            (self.zero_void_volume, "pores with a zero void volume"),
+            (self.zero_volume_cells, "cells of zero volume (flat)"),
+            (
+                self.body_radius_beyond_cell,
+                "pores whose body radius exceeds their cell (a body sphere outside the pore)",
+            ),
+            (
+                self.non_positive_entry_radius,
+                "throats with an entry radius ≤ 0 (never invaded)",
+            ),
+            (
+                self.isolated_pores,
+                "isolated pores (no throat: never invaded, counted trapped if interior)",
+            ),
+        ] {
+            if n > 0 {
+                out.push(format!("network: {n} {what}"));
+            }
+        }
+        out
+    }
+}
+
+impl PoreNetwork {
+    /// The validity report of this network, built from `packing`.
+    pub fn checks(&self, packing: &Packing) -> NetworkChecks {
+        let mut c = NetworkChecks::default();
+        let n = self.n_pores();
+        let mean_volume = self.pore_volume.iter().map(|v| v.abs()).sum::<f64>() / n.max(1) as f64;
+        for p in 0..n {
+            let void = self.pore_void_volume[p];
+            if void < 0.0 {
+                c.negative_void_volume += 1;
+                c.min_void_volume = Some(c.min_void_volume.map_or(void, |m: f64| m.min(void)));
+            } else if void == 0.0 {
+                c.zero_void_volume += 1;
+            }
+            if self.pore_volume[p].abs() <= 1e-12 * mean_volume {
+                c.zero_volume_cells += 1;
+            }
+            if self.pore_throats[p].iter().all(|&t| t == u32::MAX) {
+                c.isolated_pores += 1;
+            }
+            let r = self.pore_body_radius[p];
+            if r.is_finite() {
+                let centres: Vec<_> = self.pore_vertices[p]
+                    .iter()
+                    .filter(|&&v| (v as usize) < self.n_spheres)
+                    .map(|&v| packing.centers[v as usize])
+                    .collect();
+                let mut span = 0.0f64;
+                for i in 0..centres.len() {
+                    for j in i + 1..centres.len() {
+                        span = span.max((centres[i] - centres[j]).norm());
+                    }
+                }
+                if centres.len() >= 2 && r > span {
+                    c.body_radius_beyond_cell += 1;
+                }
+            }
+        }
+        c.non_positive_entry_radius = self
+            .throat_entry_radius
+            .iter()
+            .filter(|&&r| r.is_nan() || r <= 0.0)
+            .count();
+        c
+    }
+}
