@@ -157,10 +157,30 @@ pub enum TrappingAt {
     Event,
 }
 
+/// How the front advances (`drainage.invasion`).
+///
+/// With `step-end` trapping the two differ: `stepped` is Yade's `invasion()` at each pc of the
+/// schedule (closure within the step, trapping at its end), and the step size matters.
+/// `event-resolved` advances one pressure level at a time, so every level is its own step:
+/// `event-resolved` with `step-end` trapping is the same drainage as with `level` trapping.
+/// With `level` or `event` trapping the invasion is always event-resolved (the order of the
+/// Haines jumps is what trapping is decided on): `stepped` then only means the rows are read
+/// at the schedule's pc, as `event-resolved` does whenever a schedule is given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Invasion {
+    /// Over the pc schedule (Yade's; without a schedule Yade's own protocol schedule).
+    Stepped,
+    /// Invasion percolation, one pressure level (or Haines jump) after another; a schedule
+    /// only chooses the pc at which the rows are read.
+    EventResolved,
+}
+
 /// Every drainage switch.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrainageOptions {
+    pub invasion: Invasion,
     pub trapping_at: TrappingAt,
     /// `level` trapping: running maxima within this relative distance of a level's first one
     /// belong to the level (0: bitwise ties only).
@@ -173,6 +193,10 @@ pub const DEFAULT_TIE_TOLERANCE: f64 = 1e-12;
 impl DrainageOptions {
     pub fn for_profile(profile: Profile) -> Self {
         DrainageOptions {
+            invasion: match profile {
+                Profile::Yade => Invasion::Stepped,
+                Profile::Exact => Invasion::EventResolved,
+            },
             trapping_at: match profile {
                 Profile::Yade => TrappingAt::StepEnd,
                 Profile::Exact => TrappingAt::Level,

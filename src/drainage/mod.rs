@@ -14,7 +14,8 @@
 //! * [`Rules`] switch the conventions: [`Rules::YADE`] or [`Rules::OPENPNM`] (`≥`, the front
 //!   passes through outlets, which stay wetting).
 //!
-//! [`drain`] dispatches on [`DrainageOptions::trapping_at`] and the schedule.
+//! [`drain`] dispatches on [`DrainageOptions::invasion`], [`DrainageOptions::trapping_at`]
+//! and the schedule.
 
 mod events;
 mod front;
@@ -31,7 +32,7 @@ pub use result::{DrainageResult, WrcRow, NEVER};
 pub use schedule::{numpy_arange, Normalisation, Schedule, ScheduleSpec};
 pub use stepped::{drain_stepped, drain_yade_protocol, YADE_PROTOCOL_FACTOR};
 
-use crate::profile::{DrainageOptions, TrappingAt};
+use crate::profile::{DrainageOptions, Invasion, TrappingAt};
 
 /// What can go wrong in drainage.
 #[derive(Debug, thiserror::Error)]
@@ -91,11 +92,11 @@ pub struct Drainage {
 
 /// Runs drainage of `net` over `schedule` (`None`: one step per event).
 ///
-/// | `trapping_at` | `None` (events) | a schedule |
+/// | `invasion`, `trapping_at` | `None` (events) | a schedule |
 /// |---|---|---|
-/// | `step-end` | Yade's protocol ([`drain_yade_protocol`]) | [`drain_stepped`] |
-/// | `level` | one row per pressure level ([`invade_levels`], [`EventResult::per_level`]) | [`EventResult::at_schedule`] |
-/// | `event` | one row per Haines jump ([`invade_events`], [`EventResult::per_level`]) | [`EventResult::at_schedule`] |
+/// | `stepped`, `step-end` | Yade's protocol ([`drain_yade_protocol`]) | [`drain_stepped`] |
+/// | any, `level` (and `event-resolved`, `step-end`: every level is a step) | one row per pressure level ([`invade_levels`], [`EventResult::per_level`]) | [`EventResult::at_schedule`] |
+/// | any, `event` | one row per Haines jump ([`invade_events`], [`EventResult::per_level`]) | [`EventResult::at_schedule`] |
 ///
 /// `norm` gives the events' `pc_norm`.
 pub fn drain(
@@ -106,7 +107,12 @@ pub fn drain(
     norm: Normalisation,
 ) -> Result<Drainage, DrainageError> {
     net.check_saturation_set()?;
-    match options.trapping_at {
+    let trapping_at = match (options.invasion, options.trapping_at) {
+        // one pressure level per step: trapped at the step's end is trapped after the level
+        (Invasion::EventResolved, TrappingAt::StepEnd) => TrappingAt::Level,
+        (_, t) => t,
+    };
+    match trapping_at {
         TrappingAt::StepEnd => {
             let result = match schedule {
                 None => drain_yade_protocol(net, rules, norm)?,
@@ -118,7 +124,7 @@ pub fn drain(
             })
         }
         TrappingAt::Event | TrappingAt::Level => {
-            let ev = match options.trapping_at {
+            let ev = match trapping_at {
                 TrappingAt::Level => invade_levels(net, rules, options.tie_tolerance)?,
                 _ => invade_events(net, rules)?,
             };

@@ -27,7 +27,8 @@
 //! [network]                   # single switches of the profile (src/profile.rs), e.g.
 //! msp_solver = "converged"
 //!
-//! [drainage]                  # likewise: trapping_at = "step-end" or "event"
+//! [drainage]                  # likewise: invasion = "stepped" or "event-resolved",
+//!                             # trapping_at = "step-end", "level" or "event"
 //!
 //! [forces]                    # the fluid forces (of forces.csv, and on the skeleton)
 //! gauge = "yade-example"      # or "wetting-zero"
@@ -51,7 +52,7 @@ use crate::drainage::ScheduleSpec;
 use crate::forces::Gauge;
 use crate::packing::Packing;
 use crate::profile::{
-    BodyRadiusMethod, ContactLines, ForceMethod, MspSolver, Profile, ProfileOptions,
+    BodyRadiusMethod, ContactLines, ForceMethod, Invasion, MspSolver, Profile, ProfileOptions,
     SolidVolumeMethod, TrappingAt, WallThroatMethod, WallVolumeConstants,
 };
 use crate::walls::WALL_NAMES;
@@ -332,6 +333,8 @@ pub struct NetworkSection {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrainageSection {
+    /// `stepped` or `event-resolved`.
+    pub invasion: Option<Invasion>,
     /// `step-end`, `level` or `event`.
     pub trapping_at: Option<TrappingAt>,
     /// Relative tolerance of equal entry pressures for `level` trapping.
@@ -649,6 +652,7 @@ impl Scene {
         net.wall_volume_constants = n.wall_volume_constants.unwrap_or(net.wall_volume_constants);
         net.solid_volume = n.solid_volume.unwrap_or(net.solid_volume);
         let d = &mut o.drainage;
+        d.invasion = self.drainage.invasion.unwrap_or(d.invasion);
         d.trapping_at = self.drainage.trapping_at.unwrap_or(d.trapping_at);
         d.tie_tolerance = self.drainage.tie_tolerance.unwrap_or(d.tie_tolerance);
         let f = &mut o.forces;

@@ -38,6 +38,10 @@ const TIGHT: &[(&str, Tight)] = &[
         Tight::Order(&["exact", "in-cell", "yade-scan"]),
     ),
     (
+        "drainage.invasion",
+        Tight::Order(&["event-resolved", "stepped"]),
+    ),
+    (
         "drainage.trapping_at",
         Tight::Order(&["level", "event", "step-end"]),
     ),
