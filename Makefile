@@ -23,7 +23,7 @@ PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
 PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results
+.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results study
 
 build: deps
 	$(CARGO) build --release
@@ -60,6 +60,12 @@ proptest-long: deps
 	PROPTEST_CASES=$(PROPTEST_LONG_FORCES_CASES) $(CARGO) test --release --test forces_properties && \
 	echo "proptest-long: passed with PROPTEST_RNG_SEED=$$seed"
 
+# What every knob costs and loses (`twophase study`, one study per knob): docs/speed-accuracy.md
+# and the README's advice. ~30 min; STUDY_QUICK=1 for the n1000 drainage knobs only,
+# STUDY_40K_COUPLED=1 adds the 40k coupled check-interval study (~10 min more).
+study: build
+	BIN=$(BIN) scripts/speed_accuracy.sh target/study
+
 # Both codes on one packing, then the agreement report (exit 1 if a gated tolerance fails).
 match: build deps-yade
 	@test -n "$(PACKING)" || { echo "usage: make match PACKING=FILE [PROFILE=yade] [TOLERANCES=FILE]"; exit 2; }
@@ -93,6 +99,7 @@ bench: build deps-yade
 	  STACK=unlimited RSS_KILL_GB=21 scripts/yade_scale.sh target/bench/tiled1m.txt target/bench/yade-1m 4800 0; \
 	fi
 	if [ "$${SCALE_BENCH:-1}" != 0 ]; then scripts/bench_scale.sh $(BIN); fi
+	if [ "$${STUDY_BENCH:-1}" != 0 ]; then scripts/bench_study.sh $(BIN); fi
 	python3 scripts/bench_report.py target/bench target/criterion
 
 clean-results:

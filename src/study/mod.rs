@@ -170,9 +170,21 @@ pub fn about() -> String {
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|s| s.trim().to_string())
         .unwrap_or_default();
-    let commit = option_env!("TWOPHASE_COMMIT").unwrap_or("unknown commit");
+    // `make study` sets it (`git describe --always --dirty`); a bare run names no commit
+    let commit = std::env::var("TWOPHASE_COMMIT")
+        .map(|c| format!("commit {c}"))
+        .unwrap_or_else(|_| "commit not recorded: set TWOPHASE_COMMIT".into());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| format!("{}, ", m.trim()))
+        })
+        .unwrap_or_default();
     format!(
-        "Made by `{}` on {} ({} cores{}), twophase {} ({commit}), {}.",
+        "Made by `{}` on {} ({cpu}{} cores{}), twophase {} ({commit}), {}.",
         crate::output::command_line().join(" "),
         std::env::consts::OS,
         cores,

@@ -1,0 +1,70 @@
+#!/bin/sh
+# `make study`: what every knob costs and loses, measured by `twophase study`, written to
+# docs/speed-accuracy.md (and the advice block of the README, between its study-advice markers).
+#
+#   scripts/speed_accuracy.sh [OUT]          (OUT: target/study)
+#
+# One study per knob, so that each error is that knob's alone (everything else at the scene's
+# value, the reference at the knob's tightest value, or the one named with --reference):
+#   drainage, both profiles, on reference-data/n1000 and reference-data/bench40k (rigid);
+#   the coupled drainage, both profiles, on n1000 (and on bench40k with STUDY_40K_COUPLED=1:
+#   Yade's protocol takes ~5 min there per run);
+#   the REV ladder: twophase pack N = 1k, 5k, 20k, 40k × seeds 1, 2, 3, drained rigid.
+# STUDY_QUICK=1 runs the n1000 drainage studies only (a minute; for trying the script).
+set -eu
+OUT=${1:-target/study}
+BIN=${BIN:-target/release/twophase}
+JOBS=${JOBS:-2}
+TWOPHASE_COMMIT=$(git describe --always --dirty 2>/dev/null || echo unknown)
+export TWOPHASE_COMMIT
+mkdir -p "$OUT"
+LIST="$OUT/studies.txt"
+: > "$LIST"
+
+# study NAME TITLE SCENE ARGS...: one `twophase study`, its directory listed for the document
+study() {
+  name=$1 title=$2 scene=$3
+  shift 3
+  echo "== $name: $title" >&2
+  "$BIN" study "$scene" --out "$OUT/$name" --jobs "$JOBS" "$@"
+  printf '%s\t%s\t%s\n' "$name" "$title" "$*" >> "$LIST"
+}
+
+# the drainage knobs on one rigid scene (both profiles)
+drainage_knobs() {
+  tag=$1 scene=$2
+  study "$tag-step" "$tag, rigid: pc step (schedule.step)" "$scene" --set profile=both \
+    --vary schedule.step=1,0.3,0.1,0.03,0.01,0.003,0.001
+  study "$tag-invasion" "$tag, rigid: stepped or event-resolved invasion" "$scene" \
+    --set profile=both --vary drainage.invasion=stepped,event-resolved
+  study "$tag-trapping" "$tag, rigid: when trapping is decided" "$scene" --set profile=both \
+    --vary drainage.trapping_at=step-end,level,event
+  study "$tag-msp" "$tag, rigid: tolerance of the MS-P root" "$scene" --set profile=both \
+    --vary network.msp_tolerance=1e-2,1e-4,1e-6,1e-8,1e-10,1e-12,1e-14
+  study "$tag-body" "$tag, rigid: pore-body radius" "$scene" --set profile=both \
+    --vary network.body_radius=yade-scan,in-cell,exact
+}
+
+drainage_knobs n1000 scenes/reference-drainage.toml
+if [ "${STUDY_QUICK:-0}" = 0 ]; then
+  drainage_knobs bench40k scenes/drainage-bench40k.toml
+  c=scenes/coupled-n1000.toml
+  study n1000-check "n1000, coupled: iterations between equilibrium checks" $c \
+    --set profile=both --vary deformation.step_equilibrium.check_interval=1000,300,100,30,10
+  study n1000-unbalanced "n1000, coupled: unbalanced-force tolerance" $c --set profile=both \
+    --vary deformation.step_equilibrium.unbalanced_tolerance=0.1,0.01,1e-3,1e-4,1e-5
+  study n1000-damping "n1000, coupled: damping (reference: the scene's 0.4)" $c \
+    --set profile=both --vary deformation.dem.damping=0.2,0.4,0.6,0.8,0.9
+  study n1000-timestep "n1000, coupled: time-step safety factor" $c --set profile=both \
+    --vary deformation.dem.timestep_safety=0.3,0.5,0.7,0.8,0.9
+  study n1000-rebuild "n1000, coupled: re-triangulation every k steps (reference: every step)" \
+    $c --set profile=both --vary deformation.rebuild_every=0,1,5,10 \
+    --reference deformation.rebuild_every=1
+  if [ "${STUDY_40K_COUPLED:-0}" != 0 ]; then
+    study bench40k-check "bench40k, coupled: iterations between equilibrium checks" \
+      scenes/coupled-bench40k.toml --vary deformation.step_equilibrium.check_interval=1000,100,10
+  fi
+  study rev "REV: twophase pack N × seed, rigid drainage" scenes/reference-drainage.toml \
+    --set profile=both --grid --vary pack.n=1000,5000,20000,40000 --vary pack.seed=1,2,3
+fi
+python3 scripts/speed_accuracy.py "$OUT" docs/speed-accuracy.md README.md
