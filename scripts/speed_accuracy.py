@@ -4,6 +4,7 @@ scripts/speed_accuracy.sh (OUT/studies.txt lists them), and the README's advice 
 
 Every number comes from the studies' study.csv / study.md, which `twophase study` wrote."""
 import csv
+import math
 import os
 import re
 import subprocess
@@ -30,16 +31,42 @@ def num(x):
         return None
 
 
+# numeric knobs without an order of accuracy: reported as switches
+NAMED = {"deformation.dem.damping", "deformation.rebuild_every"}
+# the knobs whose advice also goes to the README
+README_KNOBS = {
+    "schedule.step",
+    "network.msp_tolerance",
+    "deformation.step_equilibrium.check_interval",
+    "deformation.step_equilibrium.unbalanced_tolerance",
+    "deformation.step_equilibrium.strain_tolerance",
+}
+
+
+def loosest(ok, ref):
+    """The cheapest of `ok`: fewest DEM iterations (coupled), then farthest from the
+    reference's value (log distance): the loosest setting within the bound."""
+    rv = num(ref["value"])
+
+    def key(r):
+        it = num(r["dem_iterations"]) or 0.0
+        v = num(r["value"])
+        far = abs(math.log(v / rv)) if v and rv and v > 0 and rv > 0 else 0.0
+        return (it, -far)
+
+    return min(ok, key=key)
+
+
 def advice(name, title):
-    """Per profile: for a numeric knob, the loosest value (the scripts list values loosest
-    first) within each bound, its cost and the reference's; for a named switch, how far each
-    other value moves the WRC (and the strain) from the reference."""
+    """Per profile: for a numeric knob, the loosest value within each bound, its cost and the
+    reference's; for a named switch, how far each other value moves the WRC (and the strain)
+    from the reference."""
     lines = []
     rs = [r for r in rows(name) if r["status"] == "ok" and r["knob"] != "reference"]
     if not rs or any(r["knob"].startswith("pack.") for r in rs):
         return lines
     coupled = any(r["dem_iterations"] for r in rs)
-    numeric = all(num(r["value"]) is not None for r in rs)
+    numeric = all(num(r["value"]) is not None for r in rs) and rs[0]["knob"] not in NAMED
     for profile in sorted({r["profile"] for r in rs}):
         mine = [r for r in rs if r["profile"] == profile]
         ref = [r for r in mine if r["reference"] == "true"]
@@ -56,9 +83,9 @@ def advice(name, title):
                     continue
                 ok = [r for r in mine if num(r.get(metric)) is not None and num(r[metric]) <= bound]
                 if not ok:
-                    lines.append(head + f"no value reaches {ask}.")
+                    lines.append(head + f"no value of `{mine[0]['knob']} = ` tried reaches {ask}.")
                     continue
-                best = ok[0]
+                best = loosest(ok, ref)
                 lines.append(
                     head + f"for {ask}, `{best['knob']} = {best['value']}` is enough "
                     f"({metric} {num(best[metric]):.2g}; {cost(best)}, against {cost(ref)} "
@@ -114,8 +141,9 @@ md = [
     "",
     "## Advice",
     "",
-    "From the tables below. Numeric knobs: the loosest value within the bound (values are "
-    "listed loosest first). Named switches: how far each moves the results from the reference.",
+    "From the tables below. Numeric knobs: the loosest value within the bound (the fewest DEM "
+    "iterations, then the farthest from the reference). Named switches (and damping, "
+    "rebuilding): how far each moves the results from the reference.",
     "",
     *adv,
     "",
@@ -129,7 +157,12 @@ with open(doc, "w") as f:
 begin, end = "<!-- study-advice:begin -->", "<!-- study-advice:end -->"
 text = open(readme).read()
 if begin in text and end in text:
-    keep = [l for l in adv if " is enough " in l or "no value reaches" in l]
+    keep = [
+        l
+        for l in adv
+        if (" is enough " in l or "no value reaches" in l)
+        and any(f"`{k} = " in l or f"{k})" in l for k in README_KNOBS)
+    ]
     block = (
         begin
         + f"\n(`make study`, commit {commit}; all tables in docs/speed-accuracy.md)\n\n"
