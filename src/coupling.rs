@@ -20,7 +20,10 @@
 //! [`Method`] (network → drainage → force model), the skeleton's response from the DEM, and
 //! neither knows of the other.
 
-use crate::dem::{Dem, DemError, DemParams, Equilibrium, FrictMat, WallMode};
+use crate::dem::{
+    Dem, DemError, DemParams, Equilibrium, EquilibriumMode, EquilibriumReport, FrictMat,
+    StrainHint, WallMode,
+};
 use crate::forces::BodyForces;
 use crate::method::{DrainedNetwork, Method, MethodError};
 use crate::packing::Packing;
@@ -47,7 +50,13 @@ pub struct CouplingParams {
     /// Iterations run after the oedometer set-up, before the strain reference is taken.
     pub settle_iterations: u64,
     /// Equilibrium after each pc step: the example runs 1000 iterations at a time until the
-    /// unbalanced force is below 0.01 (in practice every step stops at the first check).
+    /// unbalanced force is below 0.01 (in practice every step stops at the first check); its
+    /// `mode` defaults to the profile's (`src/profile.rs`: `fixed-checks` for `yade`,
+    /// `converged` for `exact`). Under `converged` a step's strain tolerance is relative to the
+    /// larger of its own strain increment and the largest increment of the earlier steps, and
+    /// a step whose predicted increment (the fluid forces' change times the skeleton's
+    /// compliance measured on the earlier steps) is below the tolerance stops at its first
+    /// check (`first_check_stop`).
     pub step_equilibrium: Equilibrium,
     /// Rebuild the triangulation every this many steps (0: never, one-way coupling).
     pub rebuild_every: usize,
@@ -61,19 +70,9 @@ impl Default for CouplingParams {
             wall: FrictMat::frictionless_wall(),
             dem: DemParams::default(),
             max_vel: 10.0,
-            stabilisation: Equilibrium {
-                unbalanced_tolerance: 0.001,
-                stress_tolerance: Some(0.001),
-                check_interval: 200,
-                max_iterations: 5_000_000,
-            },
+            stabilisation: Equilibrium::fixed_checks(0.001, Some(0.001), 200, 5_000_000),
             settle_iterations: 1000,
-            step_equilibrium: Equilibrium {
-                unbalanced_tolerance: 0.01,
-                stress_tolerance: None,
-                check_interval: 1000,
-                max_iterations: 5_000_000,
-            },
+            step_equilibrium: Equilibrium::fixed_checks(0.01, None, 1000, 5_000_000),
             rebuild_every: 0,
         }
     }
@@ -84,6 +83,21 @@ impl Default for CouplingParams {
 pub enum CouplingError {
     #[error("DEM: {0}")]
     Dem(#[from] DemError),
+    #[error("the isotropic stabilisation: {source}; raise `deformation.stabilisation.max_iterations` (now {max_iterations}) or loosen its tolerances")]
+    Stabilisation {
+        max_iterations: u64,
+        #[source]
+        source: DemError,
+    },
+    #[error("pc step {step} (pc = {pc:.6e}, pc_norm = {pc_norm:.4}): {source}; raise `deformation.step_equilibrium.max_iterations` (now {max_iterations}) or loosen its tolerances")]
+    Step {
+        step: usize,
+        pc: f64,
+        pc_norm: f64,
+        max_iterations: u64,
+        #[source]
+        source: DemError,
+    },
     #[error(transparent)]
     Method(#[from] MethodError),
 }
@@ -101,6 +115,13 @@ pub struct CoupledStep {
     pub unbalanced: f64,
     /// The network in use was rebuilt at this step.
     pub rebuilt: bool,
+    /// Σ over bodies of |F_k − F_{k−1}|, the change of the fluid forces this step applied.
+    pub force_change: f64,
+    /// The strain change predicted from the force change and the compliance of the earlier
+    /// steps (`converged` only; `None` before a compliance was measured).
+    pub predicted_increment: Option<f64>,
+    /// How the step's equilibrium run ended (criterion's figures).
+    pub equilibrium: EquilibriumReport,
 }
 
 /// What the skeleton did in a coupled run.
@@ -112,6 +133,13 @@ pub struct CoupledOutcome {
     pub strain_reference: f64,
     pub stress_reference: f64,
     pub stabilisation_iterations: u64,
+    /// The stabilisation's equilibrium run.
+    pub stabilisation: EquilibriumReport,
+    /// Iterations after the oedometer set-up, before the strain reference.
+    pub settle_iterations: u64,
+    /// The criteria the run used (modes resolved).
+    pub stabilisation_criterion: Equilibrium,
+    pub step_criterion: Equilibrium,
     pub timings: CouplingTimings,
 }
 
@@ -163,9 +191,17 @@ pub fn coupled_drainage(
         params.dem.clone(),
     )?;
     dem.control.max_vel = params.max_vel;
+    let modes = method.options.deformation;
+    let stabilisation = params.stabilisation.with_default_mode(modes.stabilisation);
+    let step_eq = params.step_equilibrium.with_default_mode(modes.step_equilibrium);
     // Isotropic stabilisation at the confining stress.
     dem.set_isotropic_stress(-params.confining_stress);
-    let iso = dem.run_until_equilibrium(&params.stabilisation)?;
+    let iso = dem
+        .run_until_equilibrium(&stabilisation)
+        .map_err(|source| CouplingError::Stabilisation {
+            max_iterations: stabilisation.max_iterations,
+            source,
+        })?;
     // The oedometer of Yade's example: x and z walls strain-rate controlled at 0, bottom fixed,
     // top servo-controlled at its current stress.
     // The loading axis is the reservoirs' axis (y in the example): its max wall is the
@@ -183,6 +219,26 @@ pub fn coupled_drainage(
         dem.set_wall_mode(k, mode);
     }
     dem.run(params.settle_iterations);
+    let mut settle_iterations = params.settle_iterations;
+    if stabilisation.mode == Some(EquilibriumMode::Converged) {
+        // the set-up's own transient, run until the strain has stopped moving
+        let settle = Equilibrium {
+            stress_tolerance: None,
+            ..stabilisation.clone()
+        };
+        let hint = StrainHint {
+            reference_increment: dem.strain()[axis].abs(),
+            ..StrainHint::default()
+        };
+        let eq = dem
+            .run_until_equilibrium_with(&settle, &hint)
+            .map_err(|source| CouplingError::Stabilisation {
+                max_iterations: settle.max_iterations,
+                source,
+            })?;
+        settle_iterations += eq.iterations;
+    }
+    let mut response = StepResponse::default();
     let strain_reference = dem.strain()[axis];
     let top_wall = 2 * axis + 1;
     let stress_reference = dem.wall_stress(top_wall);
@@ -205,6 +261,7 @@ pub fn coupled_drainage(
     let n_steps = drained.drainage.result.wrc.len();
     let mut steps = Vec::with_capacity(n_steps);
     let mut forces = Vec::new();
+    let mut previous: Option<Vec<[f64; 3]>> = None;
     for k in 0..n_steps {
         let rebuilt = params.rebuild_every > 0 && k > 0 && k % params.rebuild_every == 0;
         if rebuilt {
@@ -219,18 +276,49 @@ pub fn coupled_drainage(
         for (id, v) in f.force.iter().enumerate() {
             dem.set_permanent_force(id, Vector3::new(v[0], v[1], v[2]));
         }
+        let force_change = force_change(previous.as_deref(), &f.force);
+        previous = Some(f.force.clone());
         if force_steps.contains(&k) {
             forces.push((k, f));
         }
+        let converged = step_eq.mode == Some(EquilibriumMode::Converged);
+        let hint = StrainHint {
+            reference_increment: response.typical_increment(),
+            predicted_increment: if converged && k > 0 {
+                response.predict(force_change)
+            } else {
+                None
+            },
+            window: response.window(),
+        };
+        let before = dem.strain()[axis];
         let t = Instant::now();
-        let eq = dem.run_until_equilibrium(&params.step_equilibrium)?;
+        let eq = dem
+            .run_until_equilibrium_with(&step_eq, &hint)
+            .map_err(|source| {
+                let w = &drained.drainage.result.wrc[k];
+                CouplingError::Step {
+                    step: k,
+                    pc: w.pc,
+                    pc_norm: w.pc_norm,
+                    max_iterations: step_eq.max_iterations,
+                    source,
+                }
+            })?;
         timings.dem_s += t.elapsed().as_secs_f64();
+        let strain = dem.strain()[axis];
+        if k > 0 {
+            response.record(strain - before, force_change, &eq);
+        }
         steps.push(CoupledStep {
-            strain_yy: dem.strain()[axis] - strain_reference,
+            strain_yy: strain - strain_reference,
             stress_yy: dem.wall_stress(top_wall),
             iterations: eq.iterations,
             unbalanced: eq.unbalanced,
             rebuilt,
+            force_change,
+            predicted_increment: hint.predicted_increment,
+            equilibrium: eq,
         });
         progress(k + 1, n_steps);
     }
@@ -248,7 +336,93 @@ pub fn coupled_drainage(
             strain_reference,
             stress_reference,
             stabilisation_iterations: iso.iterations,
+            stabilisation: iso,
+            settle_iterations,
+            stabilisation_criterion: stabilisation,
+            step_criterion: step_eq,
             timings,
         },
     })
+}
+
+/// Σ over bodies of |f_b − p_b| (`p` = 0 before the first step).
+fn force_change(previous: Option<&[[f64; 3]]>, f: &[[f64; 3]]) -> f64 {
+    f.iter()
+        .enumerate()
+        .map(|(b, v)| {
+            let p = previous.map_or([0.0; 3], |p| p[b]);
+            ((v[0] - p[0]).powi(2) + (v[1] - p[1]).powi(2) + (v[2] - p[2]).powi(2)).sqrt()
+        })
+        .sum()
+}
+
+/// What the earlier pc steps taught about the skeleton's response, from the steps that ran to
+/// convergence (not stopped at their first check; the first step excluded: its pc ≈ 0 moves
+/// only what is left of the set-up): the typical strain increment (the median |Δε|, the run's
+/// strain scale), the compliance |Δε|/ΔF of the last few, and the response time (median
+/// iterations to cover half the increment, of the last few that moved by at least half the
+/// typical increment).
+#[derive(Clone, Debug, Default)]
+struct StepResponse {
+    /// |Δε| of every converged step.
+    increments: Vec<f64>,
+    /// Compliances of the last converged steps, newest last.
+    compliance: Vec<f64>,
+    /// Half-response times (iterations) of the last converged steps that moved.
+    response: Vec<u64>,
+}
+
+/// Converged steps the compliance (largest) and the response time (median) are taken over.
+const RESPONSE_MEMORY: usize = 5;
+
+fn response_times() -> u64 {
+    std::env::var("QS_RT").ok().and_then(|v| v.parse().ok()).unwrap_or(4)
+}
+
+fn median<T: Copy + PartialOrd>(v: &[T]) -> Option<T> {
+    let mut s = v.to_vec();
+    s.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    s.get(s.len() / 2).copied()
+}
+
+fn push_recent<T>(v: &mut Vec<T>, x: T) {
+    v.push(x);
+    if v.len() > RESPONSE_MEMORY {
+        v.remove(0);
+    }
+}
+
+impl StepResponse {
+    fn record(&mut self, increment: f64, force_change: f64, eq: &EquilibriumReport) {
+        if eq.first_check || force_change <= 0.0 {
+            return;
+        }
+        let increment = increment.abs();
+        self.increments.push(increment);
+        push_recent(&mut self.compliance, increment / force_change);
+        if increment >= 0.5 * self.typical_increment() {
+            push_recent(&mut self.response, eq.half_response_iterations);
+        }
+    }
+
+    /// The median |Δε| of the converged steps (0 before one).
+    fn typical_increment(&self) -> f64 {
+        median(&self.increments).unwrap_or(0.0)
+    }
+
+    /// The strain change `force_change` is expected to cause: the force change times the
+    /// largest compliance of the last converged steps (`None` before one was measured).
+    fn predict(&self, force_change: f64) -> Option<f64> {
+        self.compliance
+            .iter()
+            .cloned()
+            .reduce(f64::max)
+            .map(|c| c * force_change)
+    }
+
+    /// The window a step's strain motion is judged over: `RESPONSE_TIMES` × the median
+    /// half-response time of the last converged steps (`None` before one was measured).
+    fn window(&self) -> Option<u64> {
+        median(&self.response).map(|t| response_times() * t.max(1))
+    }
 }

@@ -4,8 +4,9 @@
 //!
 //! This is the only module that turns a [`Profile`] into behaviour: stages read their switches,
 //! never the profile's name. A scene may override single switches (`[network]`, `[drainage]`,
-//! `[forces]`).
+//! `[forces]`, and the equilibrium modes of `[deformation]`).
 
+use crate::dem::EquilibriumMode;
 use serde::{Deserialize, Serialize};
 
 /// The named profile a run starts from.
@@ -30,6 +31,7 @@ impl Profile {
             network: NetworkOptions::for_profile(self),
             drainage: DrainageOptions::for_profile(self),
             forces: ForceOptions::for_profile(self),
+            deformation: DeformationOptions::for_profile(self),
         }
     }
 }
@@ -40,6 +42,7 @@ pub struct ProfileOptions {
     pub network: NetworkOptions,
     pub drainage: DrainageOptions,
     pub forces: ForceOptions,
+    pub deformation: DeformationOptions,
 }
 
 /// How the pore-body (inscribed sphere) radius is computed.
@@ -223,6 +226,35 @@ impl ForceOptions {
                 Profile::Exact => ForceMethod::Exact,
             },
             contact_lines: ContactLines::Msp,
+        }
+    }
+}
+
+/// Every switch of the deformable skeleton's run (the coupled drainage's DEM).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeformationOptions {
+    /// When a pc step's DEM run is at equilibrium (`deformation.step_equilibrium.mode`):
+    /// `fixed-checks` is Yade's protocol (1000 iterations at a time until the unbalanced force
+    /// is below 0.01, which it always is at the first check); `converged` stops when the strain
+    /// has stopped moving (`docs/quasi-static.md`).
+    pub step_equilibrium: EquilibriumMode,
+    /// The same for the isotropic stabilisation before the drainage
+    /// (`deformation.stabilisation.mode`).
+    pub stabilisation: EquilibriumMode,
+}
+
+impl DeformationOptions {
+    pub fn for_profile(profile: Profile) -> Self {
+        match profile {
+            Profile::Yade => DeformationOptions {
+                step_equilibrium: EquilibriumMode::FixedChecks,
+                stabilisation: EquilibriumMode::FixedChecks,
+            },
+            Profile::Exact => DeformationOptions {
+                step_equilibrium: EquilibriumMode::Converged,
+                stabilisation: EquilibriumMode::Converged,
+            },
         }
     }
 }

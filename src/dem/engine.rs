@@ -25,7 +25,7 @@ use super::material::FrictMat;
 use super::neighbors::sphere_pairs;
 use super::ordering::SphereOrder;
 use super::pairs::SpherePairs;
-use super::params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
+use super::params::{CompactionParams, DemParams, WallControlParams};
 use super::timestep::{Stiffness, TimeStep};
 use super::wall_contacts::{WallContacts, WallScene};
 use super::walls::{Wall, WallMode, Walls};
@@ -51,6 +51,15 @@ pub enum DemError {
         tolerance: f64,
         stress_error: f64,
     },
+    #[error("no converged equilibrium after {iterations} iterations: the strain still moved by {strain_motion:.3e} over the last half of the run (tolerance {strain_tolerance:.3e} = strain_tolerance × increment {increment:.3e}); unbalanced force {unbalanced:.3e}, worst stress error {stress_error:.3e}")]
+    StrainNotConverged {
+        iterations: u64,
+        strain_motion: f64,
+        strain_tolerance: f64,
+        increment: f64,
+        unbalanced: f64,
+        stress_error: f64,
+    },
 }
 
 /// Wall-clock time spent in each stage (rapier-style counters).
@@ -63,13 +72,6 @@ pub struct StageTimes {
     pub integration: Duration,
 }
 
-/// A finished equilibrium run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct EquilibriumReport {
-    pub iterations: u64,
-    pub unbalanced: f64,
-    pub stress_error: f64,
-}
 
 /// The DEM scene.
 ///
@@ -88,6 +90,9 @@ pub struct Dem {
     radius: Vec<f64>,
     mass: Vec<f64>,
     inertia: Vec<f64>,
+    /// The integrator's mass and moment of inertia under density scaling (empty without).
+    scaled_mass: Vec<f64>,
+    scaled_inertia: Vec<f64>,
     force: Vec<V3>,
     torque: Vec<V3>,
     perm_force: Vec<V3>,
@@ -180,6 +185,14 @@ impl Dem {
             .map(|(r, m)| 2.0 / 5.0 * m * r * r)
             .collect();
         let timestep = TimeStep::new(&params, &radius, &sphere_material);
+        let scaled = |v: &Vec<f64>| {
+            if params.density_scaling {
+                v.clone()
+            } else {
+                Vec::new()
+            }
+        };
+        let (scaled_mass, scaled_inertia) = (scaled(&mass), scaled(&inertia));
         Ok(Dem {
             params,
             control: WallControlParams::default(),
@@ -189,6 +202,8 @@ impl Dem {
             vel: vec![V3::zeros(); n],
             ang_vel: vec![V3::zeros(); n],
             radius,
+            scaled_mass,
+            scaled_inertia,
             mass,
             inertia,
             force: vec![V3::zeros(); n],
@@ -467,6 +482,12 @@ impl Dem {
             }
             self.mass[i] *= m3;
             self.inertia[i] *= m5;
+            if let (Some(sm), Some(si)) =
+                (self.scaled_mass.get_mut(i), self.scaled_inertia.get_mut(i))
+            {
+                *sm *= m3;
+                *si *= m5;
+            }
         }
         // a pair's gap closes by at most twice the largest growth (with margin for round-off)
         self.verlet.motion += growth * (1.0 + 1e-12);
@@ -497,38 +518,8 @@ impl Dem {
         }
     }
 
-    /// Run `check_interval` iterations at a time until the unbalanced force (and, if asked, every
-    /// stress target) is within tolerance.
-    pub fn run_until_equilibrium(
-        &mut self,
-        eq: &Equilibrium,
-    ) -> Result<EquilibriumReport, DemError> {
-        let start = self.iter;
-        loop {
-            self.run(eq.check_interval);
-            self.check_finite()?;
-            let unbalanced = self.unbalanced_force();
-            let stress_error = self.stress_error();
-            let stress_ok = eq.stress_tolerance.is_none_or(|t| stress_error < t);
-            if unbalanced < eq.unbalanced_tolerance && stress_ok {
-                return Ok(EquilibriumReport {
-                    iterations: self.iter - start,
-                    unbalanced,
-                    stress_error,
-                });
-            }
-            if self.iter - start >= eq.max_iterations {
-                return Err(DemError::NotConverged {
-                    iterations: self.iter - start,
-                    unbalanced,
-                    tolerance: eq.unbalanced_tolerance,
-                    stress_error,
-                });
-            }
-        }
-    }
-
-    fn check_finite(&self) -> Result<(), DemError> {
+    /// An error if a sphere's position or velocity is not finite.
+    pub(super) fn check_finite(&self) -> Result<(), DemError> {
         for (i, (p, v)) in self.pos.iter().zip(&self.vel).enumerate() {
             if !(p.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite())) {
                 return Err(DemError::NonFinite {
@@ -644,6 +635,15 @@ impl Dem {
         }
         let (mass, inertia, fixed) = (&self.mass, &self.inertia, &self.fixed);
         self.timestep.update(&self.params, &k, mass, inertia, fixed);
+        if self.params.density_scaling {
+            self.timestep.scaled_inertia(
+                &self.params,
+                &k,
+                (mass, inertia),
+                fixed,
+                (&mut self.scaled_mass, &mut self.scaled_inertia),
+            );
+        }
     }
 
     // ---------------------------------------------------------------- 4. control
@@ -684,8 +684,16 @@ impl Dem {
             perm: self.perm_any,
             perm_force: self.perm_force.as_ptr(),
             perm_torque: self.perm_torque.as_ptr(),
-            mass: self.mass.as_ptr(),
-            inertia: self.inertia.as_ptr(),
+            mass: if self.params.density_scaling {
+                self.scaled_mass.as_ptr()
+            } else {
+                self.mass.as_ptr()
+            },
+            inertia: if self.params.density_scaling {
+                self.scaled_inertia.as_ptr()
+            } else {
+                self.inertia.as_ptr()
+            },
             ref_pos: self.verlet.ref_pos.as_ptr(),
             fixed: self.fixed.as_ptr(),
         };

@@ -21,7 +21,9 @@
 //! - integration: `NewtonIntegrator` with its second-order Cundall damping (`integrate.rs`);
 //! - time step: `GlobalStiffnessTimeStepper` (`timestep.rs`);
 //! - walls and compaction: `TriaxialStressController` (`walls.rs`);
-//! - equilibrium: `Shop::unbalancedForce` ([`Dem::unbalanced_force`]).
+//! - equilibrium: `Shop::unbalancedForce` ([`Dem::unbalanced_force`]); Yade's scripts'
+//!   check every 1000 iterations, and a criterion of our own on the box strain
+//!   (`equilibrium.rs`).
 //!
 //! `engine.rs` holds the scene ([`Dem`]) and runs these stages in Yade's engine order.
 //!
@@ -40,6 +42,7 @@
 pub mod contact;
 mod contact_lanes;
 mod engine;
+mod equilibrium;
 mod integrate;
 mod lanes;
 pub mod material;
@@ -53,7 +56,11 @@ mod wall_contacts;
 mod walls;
 
 pub use contact::{ContactForce, ContactState, Kinematics, ScGeom, WallPlane};
-pub use engine::{Dem, DemError, EquilibriumReport, StageTimes};
+pub use engine::{Dem, DemError, StageTimes};
+pub use equilibrium::{EquilibriumReport, StrainHint};
 pub use material::{contact_physics, ContactPhysics, FrictMat};
-pub use params::{CompactionParams, DemParams, Equilibrium, WallControlParams};
+pub use params::{
+    CompactionParams, DemParams, Equilibrium, EquilibriumMode, WallControlParams,
+    DEFAULT_SAMPLE_INTERVAL, DEFAULT_STRAIN_TOLERANCE,
+};
 pub use walls::{Wall, WallMode};

@@ -29,6 +29,12 @@ pub struct DemParams {
     /// a few thousand spheres the threads' wake-ups cost what they save (`make bench` times
     /// both paths).
     pub parallel_min_spheres: usize,
+    /// Density scaling for quasi-static runs: at every time-step update each sphere's inertia
+    /// (mass and moment) is set so that its own critical step is the scene's time step, the
+    /// one of its lightest, stiffest sphere — every sphere then moves at the rate the time
+    /// step allows. Static equilibria do not depend on inertia; the dynamics to them do.
+    #[serde(default)]
+    pub density_scaling: bool,
 }
 
 impl Default for DemParams {
@@ -42,6 +48,7 @@ impl Default for DemParams {
             fixed_dt: None,
             skin_factor: 0.5,
             parallel_min_spheres: 3_000,
+            density_scaling: false,
         }
     }
 }
@@ -98,28 +105,119 @@ impl Default for CompactionParams {
     }
 }
 
+/// How [`Dem::run_until_equilibrium`](super::Dem::run_until_equilibrium) decides that the
+/// scene is at rest.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EquilibriumMode {
+    /// Yade's scripts (`O.run(check_interval, True)` until `unbalancedForce() < tol`): run
+    /// `check_interval` iterations at a time, stop at the first check where the unbalanced
+    /// force (and, with `stress_tolerance`, every stress target) is within tolerance.
+    FixedChecks,
+    /// Sample the box strain every `sample_interval` iterations and stop at the first sample
+    /// where, over the last half of the run, every axis strain has moved by at most
+    /// `strain_tolerance` × the run's strain increment (the largest axis increment since the
+    /// start, or the caller's reference increment when that is larger), and the unbalanced
+    /// force (and, with `stress_tolerance`, every stress target) is within tolerance.
+    Converged,
+}
+
+impl EquilibriumMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            EquilibriumMode::FixedChecks => "fixed-checks",
+            EquilibriumMode::Converged => "converged",
+        }
+    }
+}
+
 /// When a run counts as at equilibrium (Yade's scripts: `O.run(1000); unbalancedForce() < tol`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Equilibrium {
+    /// The criterion; `None`: the owner's default (the coupled drainage: the profile's,
+    /// `src/profile.rs`; everywhere else `fixed-checks`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<EquilibriumMode>,
     /// Unbalanced-force ratio below which the packing is at rest.
     pub unbalanced_tolerance: f64,
     /// Relative tolerance on every stress target (stress-controlled walls, compaction goal);
     /// `None` checks the unbalanced force only.
     pub stress_tolerance: Option<f64>,
-    /// Iterations between checks (Yade's scripts run 1000 at a time).
+    /// `fixed-checks`: iterations between checks (Yade's scripts run 1000 at a time).
     pub check_interval: u64,
     /// Give up after this many iterations.
     pub max_iterations: u64,
+    /// `converged`: the strain may still move by this fraction of the run's strain increment
+    /// over the last half of the run.
+    #[serde(default = "default_strain_tolerance")]
+    pub strain_tolerance: f64,
+    /// `converged`: iterations between samples of the strain (a sample costs a few
+    /// arithmetic operations; the unbalanced force is computed only once the strain and the
+    /// stresses pass).
+    #[serde(default = "default_sample_interval")]
+    pub sample_interval: u64,
+    /// `converged`, for a caller that predicts the strain change of a run (the coupled
+    /// drainage's pc steps, from the change of the fluid forces): stop at the first check
+    /// when the predicted change is below the strain tolerance.
+    #[serde(default = "default_first_check_stop")]
+    pub first_check_stop: bool,
+}
+
+/// The default `strain_tolerance` (see `docs/quasi-static.md` for the measurement).
+pub const DEFAULT_STRAIN_TOLERANCE: f64 = 0.05;
+/// The default `sample_interval`.
+pub const DEFAULT_SAMPLE_INTERVAL: u64 = 10;
+
+fn default_strain_tolerance() -> f64 {
+    DEFAULT_STRAIN_TOLERANCE
+}
+fn default_sample_interval() -> u64 {
+    DEFAULT_SAMPLE_INTERVAL
+}
+fn default_first_check_stop() -> bool {
+    true
 }
 
 impl Default for Equilibrium {
     fn default() -> Self {
         Equilibrium {
+            mode: None,
             unbalanced_tolerance: 0.001,
             stress_tolerance: Some(0.001),
             check_interval: 1000,
             max_iterations: 10_000_000,
+            strain_tolerance: DEFAULT_STRAIN_TOLERANCE,
+            sample_interval: DEFAULT_SAMPLE_INTERVAL,
+            first_check_stop: true,
+        }
+    }
+}
+
+impl Equilibrium {
+    /// Yade's scripts' criterion: unbalanced force below `unbalanced_tolerance` (and stresses
+    /// within `stress_tolerance`) at a check every `check_interval` iterations.
+    pub fn fixed_checks(
+        unbalanced_tolerance: f64,
+        stress_tolerance: Option<f64>,
+        check_interval: u64,
+        max_iterations: u64,
+    ) -> Equilibrium {
+        Equilibrium {
+            mode: None,
+            unbalanced_tolerance,
+            stress_tolerance,
+            check_interval,
+            max_iterations,
+            ..Equilibrium::default()
+        }
+    }
+
+    /// The criterion with its mode set (`mode` when none is given).
+    pub fn with_default_mode(&self, mode: EquilibriumMode) -> Equilibrium {
+        Equilibrium {
+            mode: Some(self.mode.unwrap_or(mode)),
+            ..self.clone()
         }
     }
 }

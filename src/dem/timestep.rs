@@ -79,6 +79,28 @@ impl TimeStep {
             && (!self.computed_once || iter.is_multiple_of(params.timestep_interval) || iter < 2)
     }
 
+    /// Density scaling: the inertia each sphere needs for its own critical step to be the
+    /// current step — `m' = max_a K_a · (dt / (1.41044 · safety))²`, `I' = max_a K_rot,a` · the
+    /// same — written to `mass`/`inertia` (spheres without a loaded contact and kinematic ones
+    /// keep `mass0`/`inertia0`).
+    pub fn scaled_inertia(
+        &self,
+        params: &DemParams,
+        k: &Stiffness,
+        (mass0, inertia0): (&[f64], &[f64]),
+        fixed: &[bool],
+        (mass, inertia): (&mut [f64], &mut [f64]),
+    ) {
+        let c = self.dt / (1.41044 * params.timestep_safety);
+        let c2 = c * c;
+        for b in 0..mass.len() {
+            let (kt, kr) = (k.translation[b].max(), k.rotation[b].max());
+            let free = !fixed[b];
+            mass[b] = if free && kt > 0.0 { kt * c2 } else { mass0[b] };
+            inertia[b] = if free && kr > 0.0 { kr * c2 } else { inertia0[b] };
+        }
+    }
+
     /// `GlobalStiffnessTimeStepper`: `dt = min_b 1.41044 · safety · sqrt(min(m / max_a K_a,
     /// min_a I / R_a))` over the free spheres with a stiffness `k`, and the step may grow by
     /// at most 5 % per update.

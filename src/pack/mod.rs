@@ -148,18 +148,8 @@ impl Default for GenerateParams {
                 final_max_multiplier: 1.0001,
                 ..CompactionParams::default()
             },
-            compaction_equilibrium: Equilibrium {
-                unbalanced_tolerance: 0.01,
-                stress_tolerance: Some(0.01),
-                check_interval: 200,
-                max_iterations: 2_000_000,
-            },
-            final_equilibrium: Equilibrium {
-                unbalanced_tolerance: 0.001,
-                stress_tolerance: Some(0.001),
-                check_interval: 200,
-                max_iterations: 2_000_000,
-            },
+            compaction_equilibrium: Equilibrium::fixed_checks(0.01, Some(0.01), 200, 2_000_000),
+            final_equilibrium: Equilibrium::fixed_checks(0.001, Some(0.001), 200, 2_000_000),
         }
     }
 }

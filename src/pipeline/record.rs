@@ -190,6 +190,7 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
                 "stabilisation_iterations": c.stabilisation_iterations,
                 "timings": c.timings,
                 "summary": strain_summary(c, &run.drainage),
+                "equilibrium": equilibrium_summary(c),
             }),
         );
     } else {
@@ -231,5 +232,48 @@ pub(crate) fn strain_summary(c: &crate::coupling::CoupledOutcome, d: &Drainage) 
         "final_strain_yy": steps.last().map(|c| c.strain_yy),
         "iterations": steps.iter().map(|c| c.iterations).sum::<u64>(),
         "rebuilds": steps.iter().filter(|c| c.rebuilt).count(),
+    })
+}
+
+/// How the coupled run's equilibria were judged and what they cost: the criteria (modes
+/// resolved), the iterations of each stage, the steps that stopped at their first check, and
+/// how far from rest the steps stopped (the strain's motion over the last half of each step,
+/// absolute and relative to the peak |ε|), with the per-step figures.
+pub(crate) fn equilibrium_summary(c: &crate::coupling::CoupledOutcome) -> Value {
+    let steps = &c.steps;
+    let peak = steps.iter().map(|s| s.strain_yy.abs()).fold(0.0, f64::max);
+    let motion = steps
+        .iter()
+        .map(|s| s.equilibrium.strain_motion)
+        .fold(0.0, f64::max);
+    let per_step = |f: &dyn Fn(&crate::coupling::CoupledStep) -> Value| -> Vec<Value> {
+        steps.iter().map(f).collect()
+    };
+    json!({
+        "stabilisation": {
+            "criterion": c.stabilisation_criterion,
+            "iterations": c.stabilisation.iterations,
+            "unbalanced": c.stabilisation.unbalanced,
+            "stress_error": c.stabilisation.stress_error,
+        },
+        "settle_iterations": c.settle_iterations,
+        "steps": {
+            "criterion": c.step_criterion,
+            "iterations": steps.iter().map(|s| s.iterations).sum::<u64>(),
+            "first_check_steps": steps.iter().filter(|s| s.equilibrium.first_check).count(),
+            "largest_strain_motion": motion,
+            "largest_strain_motion_of_peak": if peak > 0.0 { motion / peak } else { 0.0 },
+            "largest_stress_error": steps.iter().map(|s| s.equilibrium.stress_error).fold(0.0, f64::max),
+        },
+        "per_step": {
+            "iterations": per_step(&|s| json!(s.iterations)),
+            "first_check": per_step(&|s| json!(s.equilibrium.first_check)),
+            "settle_iterations": per_step(&|s| json!(s.equilibrium.settle_iterations)),
+            "half_response_iterations": per_step(&|s| json!(s.equilibrium.half_response_iterations)),
+            "strain_motion": per_step(&|s| json!(s.equilibrium.strain_motion)),
+            "strain_tolerance": per_step(&|s| json!(s.equilibrium.strain_tolerance)),
+            "force_change": per_step(&|s| json!(s.force_change)),
+            "predicted_increment": per_step(&|s| json!(s.predicted_increment)),
+        },
     })
 }

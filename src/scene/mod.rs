@@ -644,6 +644,11 @@ impl Scene {
         let f = &mut o.forces;
         f.method = self.forces.method.unwrap_or(f.method);
         f.contact_lines = self.forces.contact_lines.unwrap_or(f.contact_lines);
+        if let Some(d) = &self.deformation {
+            let e = &mut o.deformation;
+            e.step_equilibrium = d.step_equilibrium.mode.unwrap_or(e.step_equilibrium);
+            e.stabilisation = d.stabilisation.mode.unwrap_or(e.stabilisation);
+        }
         o
     }
 
