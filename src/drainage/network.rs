@@ -5,6 +5,7 @@
 //! CSV reader builds one from OpenPNM-style arrays. Nothing here knows about geometry.
 
 use super::DrainageError;
+pub(crate) use crate::prefetch::prefetch;
 
 /// A pore network reduced to what drainage needs: struct of arrays, indexed by pore and throat.
 ///
@@ -53,6 +54,24 @@ impl DrainageNetwork {
     /// A reservoir pore (Yade's `Pcondition`): touches either reservoir face.
     pub fn is_reservoir(&self, pore: usize) -> bool {
         self.touches_w[pore] || self.touches_nw[pore]
+    }
+
+    /// The saturation has something to weigh: some pore counts in `sw` and their volume is
+    /// positive (else every sw is 0/0).
+    pub fn check_saturation_set(&self) -> Result<(), DrainageError> {
+        let counted: Vec<f64> = (0..self.n_pores().min(self.in_saturation.len()))
+            .filter(|&p| self.in_saturation[p])
+            .map(|p| self.pore_volume[p])
+            .collect();
+        let volume: f64 = counted.iter().sum();
+        if volume.is_nan() || volume <= 0.0 {
+            return Err(DrainageError::NoInteriorPore {
+                n_pores: self.n_pores(),
+                n_counted: counted.len(),
+                volume,
+            });
+        }
+        Ok(())
     }
 
     /// Checks array lengths, throat endpoints and volumes.
@@ -305,6 +324,23 @@ impl Graph {
     /// The throat ends of pore `p`.
     pub fn neighbours(&self, p: usize) -> &[Adjacent] {
         &self.adj[self.offsets[p] as usize..self.offsets[p + 1] as usize]
+    }
+
+    /// Asks for the cache line of pore `p`'s offset (a hint, ahead of [`Graph::prefetch_ends`]).
+    #[inline(always)]
+    pub fn prefetch_offset(&self, p: usize) {
+        prefetch(&self.offsets[p]);
+    }
+
+    /// Asks for the cache lines of pore `p`'s throat ends (reads its offset). Pores are visited
+    /// in no spatial order, so the algorithms that know which pores come next say so ahead.
+    #[inline(always)]
+    pub fn prefetch_ends(&self, p: usize) {
+        let o = self.offsets[p] as usize;
+        if let Some(a) = self.adj.get(o) {
+            prefetch(a);
+            prefetch(self.adj.as_ptr().wrapping_add(o + 3));
+        }
     }
 }
 

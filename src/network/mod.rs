@@ -7,9 +7,11 @@
 //! ([`PoreNetwork::drainage_input`]). It knows nothing of invasion, forces or files.
 
 mod build;
+mod checks;
 mod drainage_input;
 
 pub use build::{build_network, NetworkError};
+pub use checks::NetworkChecks;
 
 use crate::profile::NetworkOptions;
 use crate::walls::WallSpheres;
@@ -86,7 +88,12 @@ impl ThroatMethod {
 /// Wall-clock time of each stage of [`build_network`], in seconds.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct NetworkTimings {
+    /// The whole triangulation stage: CGAL, the copy out, freeing CGAL's structure.
     pub triangulation_s: f64,
+    /// Of which inserting the points in CGAL.
+    pub triangulation_cgal_s: f64,
+    /// Of which copying cells and neighbours out of CGAL and freeing it.
+    pub triangulation_copy_s: f64,
     pub volumes_s: f64,
     pub body_radius_s: f64,
     pub throats_s: f64,

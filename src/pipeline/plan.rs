@@ -117,6 +117,7 @@ impl<'a> Plan<'a> {
 
     /// Runs `profile` (its results go to `out/<prefix>`).
     pub fn run_profile(&self, profile: Profile, out: &Path) -> Result<ProfileRun, JobError> {
+        let start = Instant::now();
         let method = self.method(profile);
         let force_steps = self.force_steps();
         let sim = match &self.scene.deformation {
@@ -154,7 +155,12 @@ impl<'a> Plan<'a> {
             file: self.scene.packing.clone(),
             source,
         })?;
+        let checks = sim
+            .drained
+            .network
+            .checks(sim.coupled.as_ref().map_or(&self.packing, |c| &c.start));
         Ok(ProfileRun {
+            checks,
             profile,
             options: method.options,
             dir: out.join(self.prefix(profile)),
@@ -165,6 +171,7 @@ impl<'a> Plan<'a> {
             forces: sim.forces,
             forces_s: sim.forces_s,
             coupled: sim.coupled,
+            profile_s: start.elapsed().as_secs_f64(),
         })
     }
 }

@@ -4,7 +4,7 @@
 
 use super::{Plan, ProfileRun};
 use crate::drainage::{Drainage, Rules};
-use crate::network::{NetworkTimings, PoreNetwork};
+use crate::network::{NetworkChecks, NetworkTimings, PoreNetwork};
 use crate::output::{command_line, utc_now};
 use crate::packing::PackingWarning;
 use crate::walls::WALL_NAMES;
@@ -79,11 +79,18 @@ impl Record {
         )
     }
 
-    pub fn warnings(self, warnings: &[PackingWarning]) -> Record {
-        self.set(
-            "warnings",
-            warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-        )
+    /// The packing's warnings and the network's checks (counts in `checks`, one line per kind
+    /// found in `warnings`).
+    pub fn warnings(self, warnings: &[PackingWarning], checks: Option<&NetworkChecks>) -> Record {
+        let mut lines: Vec<String> = warnings.iter().map(|w| w.to_string()).collect();
+        if let Some(c) = checks {
+            lines.extend(c.warnings());
+        }
+        let record = self.set("warnings", lines);
+        match checks {
+            Some(c) => record.set("checks", c),
+            None => record,
+        }
     }
 
     /// The last step of the drainage (`null` without steps).
@@ -131,13 +138,16 @@ impl Timings {
 pub(crate) fn network_timings(t: &NetworkTimings) -> Timings {
     Timings::default()
         .with("triangulation_s", t.triangulation_s)
+        .with("triangulation_cgal_s", t.triangulation_cgal_s)
+        .with("triangulation_copy_s", t.triangulation_copy_s)
         .with("volumes_s", t.volumes_s)
         .with("body_radius_s", t.body_radius_s)
         .with("throats_s", t.throats_s)
 }
 
 /// The `run.json` of one profile of a scene.
-pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
+/// `render_s`: the time its tables and VTK file took to render (before they are written).
+pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun, render_s: f64) -> Record {
     let scene = plan.scene;
     let method = plan.method(run.profile);
     let mut record = Record::new()
@@ -162,13 +172,15 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
         .set("schedule", &plan.schedule_json)
         .network(&run.network)
         .final_state(&run.drainage)
-        .warnings(&plan.warnings)
+        .warnings(&plan.warnings, Some(&run.checks))
         .timings(
             network_timings(&run.network.timings)
                 .with("read_s", plan.read_s)
                 .with("drainage_s", run.drainage_s)
+                .with("render_s", render_s)
                 .with("forces_precompute_s", run.forces_s.map(|t| t.0))
-                .with("forces_evaluate_s", run.forces_s.map(|t| t.1)),
+                .with("forces_evaluate_s", run.forces_s.map(|t| t.1))
+                .with("profile_s", run.profile_s),
         )
         .set(
             "forces",
@@ -179,6 +191,15 @@ pub(crate) fn profile_run(plan: &Plan, run: &ProfileRun) -> Record {
                 })
             }),
         );
+    let skipped = super::stage::skipped_large_outputs(plan, &[run]);
+    if !skipped.is_empty() {
+        record = record.set(
+            "skipped_outputs",
+            json!({"files": skipped, "why": format!(
+                "more than {} pores; [output] large_outputs = true writes them (pores.vtu)",
+                crate::output::vtk::LARGE_NETWORK_PORES)}),
+        );
+    }
     if let Some(c) = &run.coupled {
         record = record.set(
             "deformation",
