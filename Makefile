@@ -12,6 +12,8 @@
 #                   SCALE_BENCH=0 skips the whole-command rows, SCALE_1M=0 their 1M runs,
 #                   YADE_SCALE=1 adds Yade on the 320k and 1M tilings: ~30 min, ≥ 16 GB)
 #   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
+#   make quasi-static  the coupled n1000 drainage under each DEM equilibrium criterion against a
+#                   tight reference and Yade's run: the table of docs/quasi-static.md (~10 min)
 #   make reference  re-run Yade for every reference case (needs Yade)
 
 CARGO   ?= cargo
@@ -23,7 +25,7 @@ PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
 PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results
+.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results quasi-static
 
 build: deps
 	$(CARGO) build --release
@@ -94,6 +96,9 @@ bench: build deps-yade
 	fi
 	if [ "$${SCALE_BENCH:-1}" != 0 ]; then scripts/bench_scale.sh $(BIN); fi
 	python3 scripts/bench_report.py target/bench target/criterion
+
+quasi-static: build
+	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static --doc docs/quasi-static.md
 
 clean-results:
 	rm -rf $(RESULTS)

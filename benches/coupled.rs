@@ -3,6 +3,9 @@
 //! forces and 1000+ DEM iterations each. `make bench` times Yade's run of the same protocol
 //! (`yade-scripts/drainage_dem.py`) in the same run and prints the ratio.
 //!
+//! The exact profile is timed twice beside it: its default `converged` pc step and Yade's
+//! protocol (`deformation.step_equilibrium.mode = "fixed-checks"`), `docs/quasi-static.md`.
+//!
 //! Then one timed run of the same protocol on the 40k-sphere packing
 //! (`scenes/coupled-bench40k.toml`; the issue's limit is 5 min, Yade is not run there: its
 //! 150 steps of 1000+ iterations would take hours), written to `target/bench/rows-coupled.txt`
@@ -27,6 +30,24 @@ fn bench_coupled(c: &mut Criterion) {
     group.bench_function("n1000/yade-150", |b| {
         b.iter(|| twophase::pipeline::run_scene(&scene, None, out.path()).expect("coupled run"))
     });
+    // issue 16: the exact profile's converged step beside Yade's protocol (fixed-checks) on
+    // the same profile, in the same run
+    for mode in ["converged", "fixed-checks"] {
+        let o = [
+            "profile=exact".parse().expect("override"),
+            format!("deformation.step_equilibrium.mode={mode}")
+                .parse()
+                .expect("override"),
+        ];
+        let mut s =
+            Scene::from_file_with(&root.join("scenes/coupled-n1000.toml"), &o).expect("scene");
+        s.output.plots = false;
+        s.output.vtk = false;
+        s.output.pore_states = false;
+        group.bench_function(format!("n1000/exact-{mode}"), |b| {
+            b.iter(|| twophase::pipeline::run_scene(&s, None, out.path()).expect("coupled run"))
+        });
+    }
     group.finish();
     if std::env::var("COUPLED_BENCH_40K").is_ok_and(|v| v == "0") {
         return;

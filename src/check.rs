@@ -213,7 +213,10 @@ impl Equilibrium {
             c.positive("stress_tolerance", t)?;
         }
         c.at_least("check_interval", self.check_interval, 1)?;
-        c.at_least("max_iterations", self.max_iterations, self.check_interval)
+        c.at_least("max_iterations", self.max_iterations, self.check_interval)?;
+        c.positive("strain_tolerance", self.strain_tolerance)?;
+        c.at_least("sample_interval", self.sample_interval, 1)?;
+        c.non_negative("window_response_times", self.window_response_times)
     }
 }
 

@@ -193,7 +193,9 @@ pub fn coupled_drainage(
     dem.control.max_vel = params.max_vel;
     let modes = method.options.deformation;
     let stabilisation = params.stabilisation.with_default_mode(modes.stabilisation);
-    let step_eq = params.step_equilibrium.with_default_mode(modes.step_equilibrium);
+    let step_eq = params
+        .step_equilibrium
+        .with_default_mode(modes.step_equilibrium);
     // Isotropic stabilisation at the confining stress.
     dem.set_isotropic_stress(-params.confining_stress);
     let iso = dem
@@ -289,7 +291,7 @@ pub fn coupled_drainage(
             } else {
                 None
             },
-            window: response.window(),
+            window: response.window(step_eq.window_response_times),
         };
         let before = dem.strain()[axis];
         let t = Instant::now();
@@ -375,10 +377,6 @@ struct StepResponse {
 /// Converged steps the compliance (largest) and the response time (median) are taken over.
 const RESPONSE_MEMORY: usize = 5;
 
-fn response_times() -> u64 {
-    std::env::var("QS_RT").ok().and_then(|v| v.parse().ok()).unwrap_or(4)
-}
-
 fn median<T: Copy + PartialOrd>(v: &[T]) -> Option<T> {
     let mut s = v.to_vec();
     s.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
@@ -420,9 +418,12 @@ impl StepResponse {
             .map(|c| c * force_change)
     }
 
-    /// The window a step's strain motion is judged over: `RESPONSE_TIMES` × the median
-    /// half-response time of the last converged steps (`None` before one was measured).
-    fn window(&self) -> Option<u64> {
-        median(&self.response).map(|t| response_times() * t.max(1))
+    /// The window a step's strain motion is judged over: `times` × the median half-response
+    /// time of the last converged steps (`None` before one was measured, or `times` = 0).
+    fn window(&self, times: f64) -> Option<u64> {
+        if times <= 0.0 {
+            return None;
+        }
+        median(&self.response).map(|t| (times * t.max(1) as f64).ceil() as u64)
     }
 }

@@ -42,6 +42,9 @@ pub struct ProfileOptions {
     pub network: NetworkOptions,
     pub drainage: DrainageOptions,
     pub forces: ForceOptions,
+    /// Not in `run.json`'s `options` (a rigid run has no DEM): a coupled run records the
+    /// criteria as run under `deformation.equilibrium`.
+    #[serde(skip_serializing, default = "DeformationOptions::exact")]
     pub deformation: DeformationOptions,
 }
 
@@ -245,6 +248,10 @@ pub struct DeformationOptions {
 }
 
 impl DeformationOptions {
+    fn exact() -> Self {
+        Self::for_profile(Profile::Exact)
+    }
+
     pub fn for_profile(profile: Profile) -> Self {
         match profile {
             Profile::Yade => DeformationOptions {

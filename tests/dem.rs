@@ -100,13 +100,8 @@ fn sphere_dropped_on_a_wall_rests_at_the_expected_overlap() {
         },
     )
     .unwrap();
-    dem.run_until_equilibrium(&Equilibrium {
-        unbalanced_tolerance: 1e-9,
-        stress_tolerance: None,
-        check_interval: 1000,
-        max_iterations: 1_000_000,
-    })
-    .unwrap();
+    dem.run_until_equilibrium(&Equilibrium::fixed_checks(1e-9, None, 1000, 1_000_000))
+        .unwrap();
     let m = dem.masses()[0];
     let kn = mat.young * r; // sphere–wall: both radii are the sphere's
     let expected = m * 9.81 / kn;
@@ -134,13 +129,8 @@ fn permanent_force_is_carried_at_equilibrium() {
     let mut dem = Dem::new(&packing, &bbox, mat, mat, DemParams::default()).unwrap();
     let f = 1e4;
     dem.set_permanent_force(0, V3::new(0.0, 0.0, -f));
-    dem.run_until_equilibrium(&Equilibrium {
-        unbalanced_tolerance: 1e-8,
-        stress_tolerance: None,
-        check_interval: 1000,
-        max_iterations: 1_000_000,
-    })
-    .unwrap();
+    dem.run_until_equilibrium(&Equilibrium::fixed_checks(1e-8, None, 1000, 1_000_000))
+        .unwrap();
     let (_, c) = dem.wall_contacts().next().unwrap();
     assert!(((c.penetration - f / (mat.young * r)) / (f / (mat.young * r))).abs() < 1e-6);
     // a permanent force on a wall is part of the wall force (Yade's getForce after sync)
@@ -284,12 +274,7 @@ fn internal_compaction_reaches_the_goal_mean_stress() {
         ..CompactionParams::default()
     });
     let rep = dem
-        .run_until_equilibrium(&Equilibrium {
-            unbalanced_tolerance: 0.01,
-            stress_tolerance: Some(0.01),
-            check_interval: 200,
-            max_iterations: 500_000,
-        })
+        .run_until_equilibrium(&Equilibrium::fixed_checks(0.01, Some(0.01), 200, 500_000))
         .unwrap();
     assert!(rep.stress_error < 0.01);
     assert!(((dem.mean_stress() + 5e4) / 5e4).abs() < 0.01);

@@ -239,12 +239,7 @@ fn oedometer(packing: &Packing, stresses: &[f64]) -> Vec<(f64, [f64; 6], [f64; 3
     )
     .unwrap();
     dem.control.max_vel = 10.0;
-    let eq = Equilibrium {
-        unbalanced_tolerance: 0.001,
-        stress_tolerance: Some(0.001),
-        check_interval: 200,
-        max_iterations: 2_000_000,
-    };
+    let eq = Equilibrium::fixed_checks(0.001, Some(0.001), 200, 2_000_000);
     let row = |dem: &Dem, goal: f64| {
         (
             goal,

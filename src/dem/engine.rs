@@ -72,7 +72,6 @@ pub struct StageTimes {
     pub integration: Duration,
 }
 
-
 /// The DEM scene.
 ///
 /// Sphere ids are `0..N` in packing order; the walls are `N..N+6` (xmin, xmax, ymin, ymax,

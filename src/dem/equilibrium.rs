@@ -7,7 +7,8 @@
 //! * `converged`: the box strain is sampled every `sample_interval` iterations, and the run
 //!   stops at the first sample where the strain has stopped moving — over the last half of the
 //!   run (the window grows with the run, so no time scale of the skeleton has to be known: a
-//!   response still rising or an oscillation around its end value spans the window), or over
+//!   response still rising or an oscillation around its end value spans the window; at least
+//!   10 and at most 100 samples), or over
 //!   a window the caller gives (a few response times of the skeleton, measured on earlier
 //!   runs), every axis strain stayed within `strain_tolerance` × the run's strain increment —
 //!   and the unbalanced
@@ -26,7 +27,7 @@ use serde::Serialize;
 use std::collections::VecDeque;
 
 /// A finished equilibrium run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct EquilibriumReport {
     pub iterations: u64,
     pub unbalanced: f64,
@@ -62,6 +63,14 @@ pub struct StrainHint {
     /// but for a stop at the first check on a prediction. `None`: the last half of the run.
     pub window: Option<u64>,
 }
+
+/// Without the caller's window, a `converged` run lasts at least this many samples (a window
+/// of one sample judges nothing) ...
+const MIN_SAMPLES: u64 = 10;
+/// ... and its window, the last half of the run, spans at most this many samples: a window
+/// growing with the run would take in every later jump of the packing (a contact slipping,
+/// a pore draining), and a run that has not settled within it will not settle by waiting.
+const MAX_WINDOW_SAMPLES: u64 = 100;
 
 /// Iterations between the finiteness checks of a `converged` run.
 const FINITE_CHECK_INTERVAL: u64 = 1000;
@@ -138,10 +147,8 @@ impl Dem {
             && hint
                 .predicted_increment
                 .is_some_and(|p| p.abs() < eq.strain_tolerance * hint.reference_increment);
-        let window_samples = hint
-            .window
-            .map(|w| w.div_ceil(eq.sample_interval).max(1));
-        let min_samples = window_samples.unwrap_or(0).max(2);
+        let window_samples = hint.window.map(|w| w.div_ceil(eq.sample_interval).max(1));
+        let min_samples = window_samples.unwrap_or(MIN_SAMPLES).max(2);
         let mut finite_at = start + FINITE_CHECK_INTERVAL;
         let mut sample = 0u64;
         loop {
@@ -157,7 +164,9 @@ impl Dem {
             // the window: the caller's, else samples from the middle of the run on
             let from = match window_samples {
                 Some(w) => sample.saturating_sub(w),
-                None => sample.div_ceil(2),
+                None => sample
+                    .div_ceil(2)
+                    .max(sample.saturating_sub(MAX_WINDOW_SAMPLES)),
             };
             let mut motion: f64 = 0.0;
             let mut increment: f64 = 0.0;
@@ -186,8 +195,7 @@ impl Dem {
                         strain_motion: motion,
                         strain_tolerance: tolerance,
                         first_check: first_check && !settled,
-                        settle_iterations: settle_samples(&history, tolerance)
-                            * eq.sample_interval,
+                        settle_iterations: settle_samples(&history, tolerance) * eq.sample_interval,
                         half_response_iterations: half_response_samples(&history)
                             * eq.sample_interval,
                     });
@@ -226,7 +234,11 @@ fn settle_samples(history: &[[f64; 3]], tolerance: f64) -> u64 {
 fn half_response_samples(history: &[[f64; 3]]) -> u64 {
     let (first, last) = (history[0], history[history.len() - 1]);
     let axis = (0..3)
-        .max_by(|&a, &b| (last[a] - first[a]).abs().total_cmp(&(last[b] - first[b]).abs()))
+        .max_by(|&a, &b| {
+            (last[a] - first[a])
+                .abs()
+                .total_cmp(&(last[b] - first[b]).abs())
+        })
         .unwrap_or(0);
     let half = 0.5 * (last[axis] - first[axis]).abs();
     history

@@ -162,10 +162,16 @@ pub struct Equilibrium {
     /// when the predicted change is below the strain tolerance.
     #[serde(default = "default_first_check_stop")]
     pub first_check_stop: bool,
+    /// `converged`, for a caller that measures the skeleton's response time on earlier runs
+    /// (the coupled drainage's pc steps: the median iterations a step took to cover half of
+    /// its strain change): the strain's motion is judged over this many response times instead
+    /// of over the last half of the run (0: always the last half).
+    #[serde(default = "default_window_response_times")]
+    pub window_response_times: f64,
 }
 
 /// The default `strain_tolerance` (see `docs/quasi-static.md` for the measurement).
-pub const DEFAULT_STRAIN_TOLERANCE: f64 = 0.05;
+pub const DEFAULT_STRAIN_TOLERANCE: f64 = 0.2;
 /// The default `sample_interval`.
 pub const DEFAULT_SAMPLE_INTERVAL: u64 = 10;
 
@@ -177,6 +183,11 @@ fn default_sample_interval() -> u64 {
 }
 fn default_first_check_stop() -> bool {
     true
+}
+/// The default `window_response_times`.
+pub const DEFAULT_WINDOW_RESPONSE_TIMES: f64 = 1.0;
+fn default_window_response_times() -> f64 {
+    DEFAULT_WINDOW_RESPONSE_TIMES
 }
 
 impl Default for Equilibrium {
@@ -190,6 +201,7 @@ impl Default for Equilibrium {
             strain_tolerance: DEFAULT_STRAIN_TOLERANCE,
             sample_interval: DEFAULT_SAMPLE_INTERVAL,
             first_check_stop: true,
+            window_response_times: DEFAULT_WINDOW_RESPONSE_TIMES,
         }
     }
 }

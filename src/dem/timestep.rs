@@ -97,7 +97,11 @@ impl TimeStep {
             let (kt, kr) = (k.translation[b].max(), k.rotation[b].max());
             let free = !fixed[b];
             mass[b] = if free && kt > 0.0 { kt * c2 } else { mass0[b] };
-            inertia[b] = if free && kr > 0.0 { kr * c2 } else { inertia0[b] };
+            inertia[b] = if free && kr > 0.0 {
+                kr * c2
+            } else {
+                inertia0[b]
+            };
         }
     }
 

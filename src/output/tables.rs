@@ -391,6 +391,9 @@ mod tests {
             iterations: 1000,
             unbalanced: 3e-6,
             rebuilt: false,
+            force_change: 0.0,
+            predicted_increment: None,
+            equilibrium: Default::default(),
         };
         let text = wrc_csv(&r, Some(&[step]));
         let lines: Vec<&str> = text.lines().collect();

@@ -100,6 +100,33 @@ pub(super) fn scene_report(scene: &Scene, scene_file: Option<&Path>, run: &Scene
             forces
         );
     }
+    if run.runs.iter().any(|r| r.coupled.is_some()) {
+        let _ = writeln!(s, "\n## DEM equilibria (docs/quasi-static.md)\n");
+        let _ = writeln!(
+            s,
+            "| profile | pc-step criterion | step iterations | first-check steps | largest strain motion / peak | stabilisation criterion | stabilisation iterations | settle iterations |"
+        );
+        let _ = writeln!(s, "|---|---|--:|--:|--:|---|--:|--:|");
+        for r in &run.runs {
+            let Some(c) = &r.coupled else { continue };
+            let v = super::record::equilibrium_summary(c);
+            let mode = |e: &crate::dem::Equilibrium| e.mode.map_or("fixed-checks", |m| m.name());
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.2e} | {} | {} | {} |",
+                r.profile.name(),
+                mode(&c.step_criterion),
+                v["steps"]["iterations"],
+                v["steps"]["first_check_steps"],
+                v["steps"]["largest_strain_motion_of_peak"]
+                    .as_f64()
+                    .unwrap_or(0.0),
+                mode(&c.stabilisation_criterion),
+                c.stabilisation.iterations,
+                c.settle_iterations,
+            );
+        }
+    }
     let _ = writeln!(s, "\nTotal {:.2} s.\n", run.total_s);
     let _ = writeln!(s, "## Figures and files\n");
     for f in &run.figures {

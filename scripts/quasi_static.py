@@ -1,0 +1,209 @@
+#!/usr/bin/env python3
+"""The quasi-static step's measurement (issue 16): the coupled n1000 drainage under each
+equilibrium criterion, against a tight reference (the same run, every pc step run 4000
+iterations at a time until the unbalanced force is below 1e-5) and against Yade's recorded run
+(reference-data/n1000/yade-coupled). Writes the table of docs/quasi-static.md between its
+markers, and a CSV beside the runs.
+
+    scripts/quasi_static.py [--bin target/release/twophase] [--out target/quasi-static]
+                            [--doc docs/quasi-static.md] [--only NAME ...] [--reuse]
+
+Metrics, per run A against a reference R (both on the same 150-step schedule, compared step by
+step): peak ε_yy (the step of largest |ε_yy|) relative error |εA − εR|/|εR|; |Δpc̄| at the peak
+(pc̄ of A's peak step minus pc̄ of R's); L2 = sqrt(Σ(εA − εR)² / Σ εR²) over the steps; |Δsw| =
+the largest |swA − swR| over the steps. Cost: the DEM iterations of the pc steps (run.json
+deformation.summary.iterations), the whole profile's wall time (run.json timings.profile_s) and
+the steps that stopped at their first check.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+SCENE = "scenes/coupled-n1000.toml"
+YADE = "reference-data/n1000/yade-coupled"
+COMMON = ["--set", "output.plots=false", "--set", "output.vtk=false"]
+
+
+def step_set(**kv):
+    out = []
+    for k, v in kv.items():
+        out += ["--set", f"deformation.step_equilibrium.{k}={v}"]
+    return out
+
+
+# Every row but `converged` (the exact profile's defaults, its isotropic stabilisation
+# converged too) keeps the stabilisation at fixed-checks, so that all of them drain the same
+# network and differ by the pc steps' criterion only.
+FIXED_STAB = ["--set", "deformation.stabilisation.mode=fixed-checks"]
+
+# name, profile, extra --set arguments, what the row is
+RUNS = [
+    ("tight", "exact",
+     step_set(mode="fixed-checks", check_interval=4000, unbalanced_tolerance=1e-5) + FIXED_STAB,
+     "tight reference: fixed-checks, 4000 iterations a check, unbalanced < 1e-5"),
+    ("tight2", "exact",
+     step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + FIXED_STAB,
+     "a second tight run (2000 a check, unbalanced < 1e-5): the reference's own spread"),
+    ("yade-protocol", "exact", step_set(mode="fixed-checks") + FIXED_STAB,
+     "Yade's protocol (fixed-checks, 1000 a check, unbalanced < 0.01)"),
+    ("fixed-100", "exact", step_set(mode="fixed-checks", check_interval=100) + FIXED_STAB,
+     "fixed-checks, 100 a check"),
+    ("converged", "exact", [], "converged, the exact profile's defaults (stabilisation too)"),
+    ("conv-step", "exact", step_set(mode="converged") + FIXED_STAB,
+     "converged pc steps, default tolerances"),
+    ("conv-step-no-first-check", "exact", step_set(mode="converged", first_check_stop="false")
+     + FIXED_STAB, "converged pc steps, first-check stop off"),
+]
+for tol in (0.1, 0.2, 0.3, 0.5):
+    for w in (1, 2, 4):
+        RUNS.append((f"conv-t{tol}-w{w}", "exact",
+                     step_set(mode="converged", strain_tolerance=tol, window_response_times=w)
+                     + FIXED_STAB,
+                     f"converged, strain_tolerance {tol}, window {w} response times"))
+RUNS += [
+    ("conv-t0.2-w1-damping0.2", "exact",
+     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + FIXED_STAB
+     + ["--set", "deformation.dem.damping=0.2"],
+     "converged 0.2 / 1, DEM damping 0.2 (not 0.4)"),
+    ("conv-t0.2-w1-damping0.7", "exact",
+     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + FIXED_STAB
+     + ["--set", "deformation.dem.damping=0.7"],
+     "converged 0.2 / 1, DEM damping 0.7 (not 0.4)"),
+    ("conv-t0.2-w1-density-scaling", "exact",
+     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + FIXED_STAB
+     + ["--set", "deformation.dem.density_scaling=true"],
+     "converged 0.2 / 1, density scaling"),
+    ("yade-profile", "yade", [], "yade profile, its default (fixed-checks)"),
+    ("conv-yade-profile", "yade", step_set(mode="converged"),
+     "yade profile with mode = converged"),
+]
+
+
+# the steps before the invasion (reference sw ≥ this): the strain curve is reproducible there,
+# so its L2 measures the criterion's lag rather than the DEM's chaos
+PRE_SW = 0.95
+
+
+def gate(binary, d):
+    """Yade's scatter gate (tolerances-coupled.toml) against Yade's recorded run: passed?"""
+    r = subprocess.run([binary, "compare", YADE, d, "--tolerances",
+                        "reference-data/n1000/tolerances-coupled.toml"],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if r.returncode not in (0, 1):
+        raise SystemExit(f"compare failed on {d}")
+    return r.returncode == 0
+
+
+def read_wrc(d):
+    with open(os.path.join(d, "wrc.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return [(float(r["pc_norm"]), float(r["sw"]), float(r["strain_yy"])) for r in rows]
+
+
+def peak(w):
+    k = max(range(len(w)), key=lambda i: abs(w[i][2]))
+    return k, w[k][2], w[k][0]
+
+
+def metrics(a, r):
+    if len(a) != len(r):
+        raise SystemExit(f"schedules differ: {len(a)} vs {len(r)} steps")
+    _, pa, ca = peak(a)
+    _, pr, cr = peak(r)
+    num = sum((x[2] - y[2]) ** 2 for x, y in zip(a, r))
+    den = sum(y[2] ** 2 for y in r)
+    pre = [(x, y) for x, y in zip(a, r) if y[1] >= PRE_SW]
+    pnum = sum((x[2] - y[2]) ** 2 for x, y in pre)
+    pden = sum(y[2] ** 2 for _, y in pre)
+    return {
+        "l2_pre": math.sqrt(pnum / pden),
+        "peak_err": abs(pa - pr) / abs(pr),
+        "dpc": abs(ca - cr),
+        "l2": math.sqrt(num / den),
+        "dsw": max(abs(x[1] - y[1]) for x, y in zip(a, r)),
+    }
+
+
+def run(binary, out, name, profile, extra, reuse):
+    d = os.path.join(out, name)
+    if reuse and os.path.exists(os.path.join(d, "run.json")):
+        return d
+    cmd = [binary, "run", SCENE, "--set", f"profile={profile}", *COMMON, *extra, "--out", d]
+    print("+", " ".join(cmd), file=sys.stderr, flush=True)
+    t = time.time()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    print(f"  {time.time() - t:.1f} s", file=sys.stderr)
+    return d
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", default="target/release/twophase")
+    ap.add_argument("--out", default="target/quasi-static")
+    ap.add_argument("--doc", default="docs/quasi-static.md")
+    ap.add_argument("--only", nargs="*")
+    ap.add_argument("--reuse", action="store_true", help="keep runs already made")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    runs = [r for r in RUNS if not a.only or r[0] in a.only or r[0] == "tight"]
+    dirs = {n: run(a.bin, a.out, n, p, x, a.reuse) for n, p, x, _ in runs}
+    tight = read_wrc(dirs["tight"])
+    yade = read_wrc(YADE)
+    rows = []
+    for n, p, _, what in runs:
+        j = json.load(open(os.path.join(dirs[n], "run.json")))
+        dfm = j["deformation"]
+        eq = dfm.get("equilibrium", {}).get("steps", {})
+        w = read_wrc(dirs[n])
+        _, pk, pcn = peak(w)
+        rows.append({
+            "name": n, "profile": p, "what": what,
+            "iterations": dfm["summary"]["iterations"],
+            "stabilisation_iterations": dfm["stabilisation_iterations"],
+            "first_check": eq.get("first_check_steps", 0),
+            "wall_s": j["timings"]["profile_s"],
+            "yade_gate": gate(a.bin, dirs[n]),
+            "peak": pk, "peak_pc_norm": pcn,
+            **{f"tight_{k}": v for k, v in metrics(w, tight).items()},
+            **{f"yade_{k}": v for k, v in metrics(w, yade).items()},
+        })
+    with open(os.path.join(a.out, "quasi-static.csv"), "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=list(rows[0]))
+        wr.writeheader()
+        wr.writerows(rows)
+    yade_it = sum(int(float(r["iterations"])) for r in csv.DictReader(open(os.path.join(YADE, "wrc.csv"))))
+    _, ypk, ypc = peak(yade)
+    lines = [
+        f"Load while measuring: `{os.getloadavg()[0]:.2f}` (1-min load average at the end; 2 cores).",
+        f"Yade's recorded run: {yade_it} step iterations, peak ε_yy {ypk:.4e} at pc̄ {ypc:.3f}; "
+        f"tight reference peak against it: {metrics(tight, yade)['peak_err'] * 100:.2f} %.",
+        "",
+        "| run | profile | step iterations | first-check steps | wall s | peak ε_yy | pc̄ at peak "
+        "| peak err vs tight | Δpc̄ vs tight | L2 vs tight | L2 pre-invasion vs tight "
+        "| \\|Δsw\\| vs tight | peak err vs Yade | L2 vs Yade | Yade scatter gate |",
+        "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['what']} (`{r['name']}`) | {r['profile']} | {r['iterations']} | {r['first_check']} "
+            f"| {r['wall_s']:.2f} | {r['peak']:.4e} | {r['peak_pc_norm']:.3f} "
+            f"| {r['tight_peak_err'] * 100:.2f} % | {r['tight_dpc']:.3f} | {r['tight_l2']:.3f} "
+            f"| {r['tight_l2_pre']:.4f} | {r['tight_dsw']:.4f} | {r['yade_peak_err'] * 100:.2f} % "
+            f"| {r['yade_l2']:.3f} | {'pass' if r['yade_gate'] else 'fail'} |")
+    table = "\n".join(lines)
+    print(table)
+    if a.doc and os.path.exists(a.doc) and not a.only:
+        text = open(a.doc).read()
+        start, end = "<!-- quasi-static table -->", "<!-- end quasi-static table -->"
+        i, k = text.index(start) + len(start), text.index(end)
+        open(a.doc, "w").write(text[:i] + "\n" + table + "\n" + text[k:])
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,175 @@
+//! The `converged` equilibrium criterion (issue 16): a skeleton with a known static answer
+//! reaches it within the tolerance, a tighter tolerance gets closer to it, and a coupled run
+//! whose pc step cannot reach equilibrium fails naming the step, the pc and the key, leaving no
+//! results behind.
+
+use nalgebra::Vector3;
+use std::path::Path;
+use std::process::Command;
+use twophase::dem::{Dem, DemParams, Equilibrium, EquilibriumMode, FrictMat};
+use twophase::packing::{Aabb, Packing};
+
+const N: usize = 6;
+const R: f64 = 0.5;
+const SIGMA: f64 = 1e5;
+
+/// A column of `N` spheres of radius `R` touching each other and the box (width 2R) along y,
+/// the top wall stress-controlled at −`SIGMA`, the others fixed.
+fn column() -> Dem {
+    let pos = (0..N)
+        .map(|i| Vector3::new(0.0, R + 2.0 * R * i as f64, 0.0))
+        .collect();
+    let packing = Packing::new(pos, vec![R; N]);
+    let bbox = Aabb {
+        min: [-R, 0.0, -R],
+        max: [R, 2.0 * R * N as f64, R],
+    };
+    let mut dem = Dem::new(
+        &packing,
+        &bbox,
+        FrictMat::default(),
+        FrictMat::frictionless_wall(),
+        DemParams::default(),
+    )
+    .unwrap();
+    dem.control.max_vel = 10.0;
+    dem.set_oedometer(1, -SIGMA);
+    dem
+}
+
+/// The column's static strain under the load: every one of the N + 1 contacts (sphere–sphere
+/// and sphere–wall, all of stiffness E·R) carries the top wall's force σ·(2R)²; the strain is
+/// Yade's ln(h/h0).
+fn static_strain() -> f64 {
+    let kn = FrictMat::default().young * R;
+    let force = SIGMA * (2.0 * R) * (2.0 * R);
+    let h0 = 2.0 * R * N as f64;
+    ((h0 - (N + 1) as f64 * force / kn) / h0).ln()
+}
+
+fn converged(strain_tolerance: f64) -> Equilibrium {
+    Equilibrium {
+        mode: Some(EquilibriumMode::Converged),
+        unbalanced_tolerance: 1e-3,
+        stress_tolerance: Some(1e-3),
+        strain_tolerance,
+        max_iterations: 2_000_000,
+        ..Equilibrium::default()
+    }
+}
+
+#[test]
+fn an_elastic_column_reaches_its_static_strain_within_the_tolerance() {
+    let exact = static_strain();
+    let mut errors = Vec::new();
+    for tol in [0.3, 0.1, 0.03, 0.01, 0.003] {
+        let mut dem = column();
+        let rep = dem.run_until_equilibrium(&converged(tol)).unwrap();
+        let e = dem.strain()[1];
+        let err = ((e - exact) / exact).abs();
+        // the strain stayed within tol × its increment over the last half of the run, and the
+        // top stress within its tolerance (the column is linear: the same relative strain)
+        assert!(
+            err <= tol + 1e-3,
+            "tolerance {tol}: strain {e:e} vs static {exact:e} ({err:e}), {rep:?}"
+        );
+        assert!(rep.strain_motion <= rep.strain_tolerance, "{rep:?}");
+        assert!(rep.unbalanced < 1e-3 && rep.stress_error < 1e-3, "{rep:?}");
+        errors.push((tol, err, rep.iterations));
+    }
+    // tightening the tolerance moves the answer toward the static one, at more cost
+    for w in errors.windows(2) {
+        assert!(w[1].1 <= w[0].1, "error grew when tightening: {errors:?}");
+        assert!(
+            w[1].2 >= w[0].2,
+            "fewer iterations when tightening: {errors:?}"
+        );
+    }
+    assert!(errors.last().unwrap().1 < errors[0].1, "{errors:?}");
+}
+
+#[test]
+fn fixed_checks_stops_at_the_check_interval() {
+    let mut dem = column();
+    let eq = Equilibrium::fixed_checks(1e-3, Some(1e-3), 500, 2_000_000);
+    let rep = dem.run_until_equilibrium(&eq).unwrap();
+    assert_eq!(rep.iterations % 500, 0, "{rep:?}");
+    assert!(!rep.first_check && rep.strain_motion == 0.0, "{rep:?}");
+}
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_twophase")
+}
+
+#[test]
+fn a_step_that_cannot_settle_fails_naming_the_step_the_pc_and_the_key() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .current_dir(root)
+        .args(["run", "scenes/coupled-n1000.toml"])
+        .args(["--set", "profile=exact", "--set", "schedule.end=0.5"])
+        .args(["--set", "output.plots=false", "--set", "output.vtk=false"])
+        .args(["--set", "deformation.step_equilibrium.mode=converged"])
+        .args([
+            "--set",
+            "deformation.step_equilibrium.strain_tolerance=1e-9",
+        ])
+        .args(["--set", "deformation.step_equilibrium.check_interval=100"])
+        .args(["--set", "deformation.step_equilibrium.max_iterations=300"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("pc step 0 (pc = "), "{err}");
+    assert!(
+        err.contains("`deformation.step_equilibrium.max_iterations` (now 300)"),
+        "{err}"
+    );
+    assert!(err.contains("after 300 iterations"), "{err}");
+    // no partial results: neither the directory nor a staging sibling
+    assert!(!out.exists(), "{} was written", out.display());
+    let left: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
+fn the_mode_is_a_scene_key_and_the_yade_profile_keeps_fixed_checks() {
+    use twophase::profile::Profile;
+    use twophase::scene::Scene;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = Scene::from_file(&root.join("scenes/coupled-n1000.toml")).unwrap();
+    assert_eq!(
+        scene.options(Profile::Yade).deformation.step_equilibrium,
+        EquilibriumMode::FixedChecks
+    );
+    assert_eq!(
+        scene.options(Profile::Exact).deformation.step_equilibrium,
+        EquilibriumMode::Converged
+    );
+    let o = ["deformation.step_equilibrium.mode=converged"
+        .parse()
+        .unwrap()];
+    let set = Scene::from_file_with(&root.join("scenes/coupled-n1000.toml"), &o).unwrap();
+    assert_eq!(
+        set.options(Profile::Yade).deformation.step_equilibrium,
+        EquilibriumMode::Converged
+    );
+    let bad = ["deformation.step_equilibrium.mode=sometimes"
+        .parse()
+        .unwrap()];
+    let e = Scene::from_file_with(&root.join("scenes/coupled-n1000.toml"), &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sometimes"), "{e}");
+    let bad = ["deformation.step_equilibrium.strain_tolerance=0"
+        .parse()
+        .unwrap()];
+    let e = Scene::from_file_with(&root.join("scenes/coupled-n1000.toml"), &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("strain_tolerance"), "{e}");
+}
