@@ -71,6 +71,20 @@ struct PackArgs {
     /// Report file (default: run.json beside the packing file).
     #[arg(long)]
     report: Option<PathBuf>,
+    /// When the final stabilisation (isotropic stress at the final friction) is at rest:
+    /// `fixed-checks` (200 iterations a check until unbalanced force and stresses are within
+    /// 1e-3) or `converged` (also the box strain has stopped moving, docs/quasi-static.md).
+    #[arg(long, default_value = "fixed-checks", value_parser = parse_equilibrium_mode)]
+    final_equilibrium: twophase::dem::EquilibriumMode,
+}
+
+fn parse_equilibrium_mode(s: &str) -> Result<twophase::dem::EquilibriumMode, String> {
+    use twophase::dem::EquilibriumMode;
+    match s {
+        "fixed-checks" => Ok(EquilibriumMode::FixedChecks),
+        "converged" => Ok(EquilibriumMode::Converged),
+        _ => Err(format!("`{s}`: must be fixed-checks or converged")),
+    }
 }
 
 #[derive(Args)]
@@ -567,6 +581,9 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(f) = a.friction {
         p.initial_friction_deg = Some(f);
+    }
+    if a.final_equilibrium == twophase::dem::EquilibriumMode::Converged {
+        p.final_equilibrium.mode = Some(a.final_equilibrium);
     }
     let run = twophase::pipeline::pack_job(&p, &a.out, a.report.as_deref()).map_err(|e| {
         // the generator's parameters that came from flags are named as flags

@@ -173,3 +173,43 @@ fn the_mode_is_a_scene_key_and_the_yade_profile_keeps_fixed_checks() {
         .to_string();
     assert!(e.contains("strain_tolerance"), "{e}");
 }
+
+#[test]
+fn pack_final_stage_under_converged_records_its_iterations() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("p.txt");
+    let report = d.path().join("p.json");
+    let o = Command::new(bin())
+        .args([
+            "pack",
+            "--n",
+            "200",
+            "--seed",
+            "2",
+            "--final-equilibrium",
+            "converged",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(j["params"]["final_equilibrium"]["mode"], "converged");
+    let stages = j["report"]["stages"].as_array().unwrap();
+    let last = stages.last().unwrap();
+    assert_eq!(last["name"], "stabilisation");
+    // at least the criterion's minimum run (10 samples of 10 iterations)
+    assert!(last["iterations"].as_u64().unwrap() >= 100, "{last}");
+    let bad = Command::new(bin())
+        .args(["pack", "--n", "200", "--final-equilibrium", "sometimes"])
+        .arg("--out")
+        .arg(d.path().join("q.txt"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("sometimes"));
+}

@@ -115,7 +115,8 @@ pub enum EquilibriumMode {
     /// force (and, with `stress_tolerance`, every stress target) is within tolerance.
     FixedChecks,
     /// Sample the box strain every `sample_interval` iterations and stop at the first sample
-    /// where, over the last half of the run, every axis strain has moved by at most
+    /// where, over the window (`window_response_times` × the response time the caller
+    /// measured, else the last half of the run), every axis strain has moved by at most
     /// `strain_tolerance` × the run's strain increment (the largest axis increment since the
     /// start, or the caller's reference increment when that is larger), and the unbalanced
     /// force (and, with `stress_tolerance`, every stress target) is within tolerance.
@@ -149,7 +150,7 @@ pub struct Equilibrium {
     /// Give up after this many iterations.
     pub max_iterations: u64,
     /// `converged`: the strain may still move by this fraction of the run's strain increment
-    /// over the last half of the run.
+    /// over the window.
     #[serde(default = "default_strain_tolerance")]
     pub strain_tolerance: f64,
     /// `converged`: iterations between samples of the strain (a sample costs a few
