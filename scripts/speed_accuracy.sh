@@ -60,6 +60,14 @@ if [ "${STUDY_QUICK:-0}" = 0 ]; then
   study n1000-rebuild "n1000, coupled: re-triangulation every k steps (reference: every step)" \
     $c --set profile=both --vary deformation.rebuild_every=0,1,5,10 \
     --reference deformation.rebuild_every=1
+  # the quasi-static criterion (docs/quasi-static.md) against a tight fixed-checks reference
+  tight=deformation.step_equilibrium.mode=fixed-checks,deformation.step_equilibrium.check_interval=4000,deformation.step_equilibrium.unbalanced_tolerance=1e-5
+  study n1000-mode "n1000, coupled: equilibrium criterion (reference: 4000 a check, unbalanced < 1e-5)" \
+    $c --set profile=both --vary deformation.step_equilibrium.mode=fixed-checks,converged \
+    --reference "$tight"
+  study n1000-strain-tol "n1000, coupled, converged: strain tolerance (reference as above)" $c \
+    --set profile=both --set deformation.step_equilibrium.mode=converged \
+    --vary deformation.step_equilibrium.strain_tolerance=0.5,0.2,0.1,0.05,0.02 --reference "$tight"
   if [ "${STUDY_40K_COUPLED:-0}" != 0 ]; then
     study bench40k-check "bench40k, coupled: iterations between equilibrium checks" \
       scenes/coupled-bench40k.toml --vary deformation.step_equilibrium.check_interval=1000,100,10

@@ -255,18 +255,22 @@ impl StudyPlan {
             }
         }
         for (k, _) in reference {
-            if !keys.contains(k.as_str()) {
+            if !keys.contains(k.as_str()) && k.starts_with("pack.") {
                 return Err(StudyError::Arg {
                     arg: format!("--reference {k}"),
-                    why: "not a varied key".into(),
+                    why: "a packing of the reference must be a varied key".into(),
                 });
             }
         }
-        // The reference: given, else tightest, else absent (the scene's own value).
-        let reference: Vec<(String, String)> = knobs
+        // The reference: given, else tightest, else absent (the scene's own value); keys the
+        // study does not vary may be set too (a tight reference: `check_interval=4000` for a
+        // study of the equilibrium criterion). Every run, the reference included, is checked
+        // as a scene before anything runs.
+        let given_reference = reference;
+        let mut reference: Vec<(String, String)> = knobs
             .iter()
             .filter_map(|k| {
-                let given = reference
+                let given = given_reference
                     .iter()
                     .find(|(r, _)| *r == k.key)
                     .map(|r| r.1.clone());
@@ -275,6 +279,11 @@ impl StudyPlan {
                     .map(|v| (k.key.clone(), v))
             })
             .collect();
+        let extra = given_reference
+            .iter()
+            .filter(|(k, _)| !keys.contains(k.as_str()))
+            .cloned();
+        reference.extend(extra);
 
         // The settings: each a list of (key, value) away from the scene.
         let (packs, others): (Vec<&Knob>, Vec<&Knob>) =
@@ -546,7 +555,8 @@ mod tests {
         .unwrap();
         assert_eq!(p.runs.len(), 3);
         assert!(p.runs[1].reference && !p.runs[0].reference);
-        // a named reference, and a key the study does not vary is an error
+        // a named reference; a key the study does not vary joins the reference setting (a
+        // run of its own), but a packing must be varied
         let p = StudyPlan::new(
             Path::new("s.toml"),
             &[],
@@ -557,12 +567,25 @@ mod tests {
         )
         .unwrap();
         assert!(p.runs[1].reference);
+        let p = StudyPlan::new(
+            Path::new("s.toml"),
+            &[],
+            vec![knob("schedule.step=0.1,0.01")],
+            false,
+            &[("trapping".into(), "false".into())],
+            &toml::Table::new(),
+        )
+        .unwrap();
+        assert_eq!(p.runs.len(), 3);
+        let r = p.runs.last().unwrap();
+        assert!(r.reference && !p.runs[1].reference);
+        assert_eq!(r.sets, ["schedule.step=0.01", "trapping=false"]);
         assert!(StudyPlan::new(
             Path::new("s.toml"),
             &[],
             vec![knob("schedule.step=0.1")],
             false,
-            &[("trapping".into(), "false".into())],
+            &[("pack.n".into(), "100".into())],
             &toml::Table::new(),
         )
         .is_err());
