@@ -263,6 +263,8 @@ impl GenerateParams {
         c.angle_deg("min_friction_deg", self.min_friction_deg)?;
         c.at_least("refd_iterations", self.refd_iterations, 1)?;
         c.at_least("check_interval", self.check_interval, 1)?;
+        c.positive("wide_psd_ratio", self.wide_psd_ratio)?;
+        c.positive("wide_skin", self.wide_skin)?;
         self.dem.check(&c.key("dem"))?;
         self.control.check(&c.key("control"))?;
         self.compaction.check(&c.key("compaction"))?;

@@ -71,6 +71,10 @@ struct PackArgs {
     /// Report file (default: run.json beside the packing file).
     #[arg(long)]
     report: Option<PathBuf>,
+    /// When the porosity target is missed, write the packing reached anyway (and its run.json,
+    /// `target_reached: false`; exit status 1). Without it a miss writes nothing.
+    #[arg(long)]
+    partial: bool,
 }
 
 #[derive(Args)]
@@ -568,25 +572,32 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     if let Some(f) = a.friction {
         p.initial_friction_deg = Some(f);
     }
-    let run = twophase::pipeline::pack_job(&p, &a.out, a.report.as_deref()).map_err(|e| {
-        // the generator's parameters that came from flags are named as flags
-        match e {
-            twophase::pipeline::JobError::Param(mut pe) => {
-                for (field, flag) in [
-                    ("n", "--n"),
-                    ("porosity", "--porosity"),
-                    ("confining_stress", "--stress"),
-                    ("initial_friction_deg", "--friction"),
-                ] {
-                    if pe.key == field {
-                        pe.key = flag.to_string();
+    let run =
+        twophase::pipeline::pack_job(&p, &a.out, a.report.as_deref(), a.partial, &mut |line| {
+            eprintln!("pack: {line}")
+        })
+        .map_err(|e| {
+            // the generator's parameters that came from flags are named as flags
+            match e {
+                twophase::pipeline::JobError::Param(mut pe) => {
+                    for (field, flag) in [
+                        ("n", "--n"),
+                        ("porosity", "--porosity"),
+                        ("confining_stress", "--stress"),
+                        ("initial_friction_deg", "--friction"),
+                    ] {
+                        if pe.key == field {
+                            pe.key = flag.to_string();
+                        }
                     }
+                    anyhow::anyhow!("{pe}")
                 }
-                anyhow::anyhow!("{pe}")
+                e @ twophase::pipeline::JobError::Pack(
+                    twophase::pack::GenerateError::PorosityUnreachable { .. },
+                ) => anyhow::anyhow!("{e}; nothing written (--partial writes the packing reached)"),
+                other => other.into(),
             }
-            other => other.into(),
-        }
-    })?;
+        })?;
     let (report, missed, report_path) = (&run.report, run.missed, &run.report_path);
     println!(
         "{} spheres, porosity {:.4}, mean stress {:.4e} Pa, unbalanced {:.2e}, {} iterations, {:.1} s",
@@ -616,7 +627,7 @@ fn pack(a: &PackArgs) -> anyhow::Result<ExitCode> {
     println!("wrote {} and {}", a.out.display(), report_path.display());
     if let Some((target, achieved)) = missed {
         eprintln!(
-            "twophase: warning: porosity {achieved:.4} misses the target {target} by more than {} (packing written anyway)",
+            "twophase: warning: porosity {achieved:.4} misses the target {target} by more than {} (--partial: packing written anyway)",
             p.porosity_tolerance
         );
         return Ok(ExitCode::from(1));

@@ -378,6 +378,23 @@ impl Dem {
 
     // ---------------------------------------------------------------- set-up
 
+    /// Density scaling for quasi-static runs (Yade's `densityScaling` idea, with a fixed
+    /// factor): every sphere's density is multiplied by `(r_max/r)²`, so its mass (and
+    /// inertia) goes from ∝ r³ to ∝ r·r_max², and every sphere, whatever its size, has the
+    /// critical time step of the largest one (`√(m/k)` with `k ∝ r`). A static equilibrium does
+    /// not depend on the masses; only the path to it does. Without it the time step of a wide
+    /// PSD is set by the smallest spheres (∝ r_min) and a small sphere that starts touching
+    /// between two time-step updates can make the step unstable. Call before the first step.
+    pub fn scale_density_to_largest(&mut self) {
+        let r_max = self.radius.iter().cloned().fold(0.0, f64::max);
+        for i in 0..self.len() {
+            let f = (r_max / self.radius[i]).powi(2);
+            self.mass[i] *= f;
+            self.inertia[i] *= f;
+        }
+        self.timestep = TimeStep::new(&self.params, &[r_max], &self.sphere_material);
+    }
+
     /// Permanent force on body `id` (sphere `0..N` or wall `N..N+6`), added at every step until
     /// changed (Yade's `O.forces.setPermF`).
     pub fn set_permanent_force(&mut self, id: usize, f: V3) {

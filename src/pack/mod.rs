@@ -25,7 +25,7 @@ mod procedure;
 mod psd;
 
 pub use cloud::{random_cloud, Rng};
-pub use procedure::{friction_guess, generate_packing};
+pub use procedure::{friction_guess, generate_packing, generate_packing_with, PROGRESS_SECONDS};
 pub use psd::{psd_fractions, Psd, PsdClass};
 
 use crate::dem::{CompactionParams, DemError, DemParams, Equilibrium, FrictMat, WallControlParams};
@@ -45,19 +45,30 @@ pub enum GenerateError {
     Cloud { n: usize, solid_fraction: f64 },
     /// The procedure ran to the end (a stable packing at the confining stress) but its porosity
     /// is outside the tolerance; the packing and its report are in `result`.
-    #[error("target porosity {target} not reached: {achieved:.4} with friction {friction_deg:.3}° (at N = {n} the bulk porosity fluctuates by a few 0.001 from seed to seed; the frictionless limit of this PSD is ≈ 0.342)")]
+    #[error("stage stabilisation: porosity {achieved:.4} reached, target {target} ± {tolerance} missed (compaction friction {friction_deg:.3}°, best of {attempts} clouds; at N = {n} the porosity of the measured region fluctuates from cloud to cloud)")]
     PorosityUnreachable {
         target: f64,
         achieved: f64,
+        tolerance: f64,
         friction_deg: f64,
         n: usize,
+        attempts: usize,
         result: Box<(Packing, GenerationReport)>,
     },
-    #[error("target porosity {target} is looser than the compaction at the initial friction {friction_deg}° gives ({achieved:.4}); raise the initial friction")]
+    #[error("stage {stage}: porosity {achieved:.4} reached, target {target} is looser: the packing is too dense already at the initial friction {friction_deg:.3}° (the frictions tried were raised up to there); ask for a denser target, or a higher initial friction")]
     PorosityTooLoose {
+        stage: String,
         target: f64,
         achieved: f64,
         friction_deg: f64,
+    },
+    /// The DEM failed in a stage (no equilibrium within the iteration limit, a non-finite
+    /// state).
+    #[error("stage {stage}: {source}")]
+    Stage {
+        stage: String,
+        #[source]
+        source: DemError,
     },
     #[error(transparent)]
     Dem(#[from] DemError),
@@ -108,6 +119,16 @@ pub struct GenerateParams {
     pub refd_iterations: u64,
     /// Iterations between porosity and equilibrium checks during compaction.
     pub check_interval: u64,
+    /// From this radius ratio `r_max/r_min` up the PSD is wide: the DEM scales the spheres'
+    /// densities by `(r_max/r)²` (every sphere then has the critical time step of the largest,
+    /// see [`Dem::scale_density_to_largest`](crate::dem::Dem::scale_density_to_largest); the
+    /// static packing does not depend on the masses) and widens the Verlet skin to
+    /// `wide_skin · r_max` (the skin changes the speed only, never a bit of the result).
+    /// Below it (the seed's PSD: 2.34) the DEM runs as Yade's, with the step of the smallest
+    /// sphere.
+    pub wide_psd_ratio: f64,
+    /// The Verlet skin of a wide PSD, in largest radii.
+    pub wide_skin: f64,
     pub dem: DemParams,
     pub control: WallControlParams,
     pub compaction: CompactionParams,
@@ -137,6 +158,8 @@ impl Default for GenerateParams {
             min_friction_deg: 0.05,
             refd_iterations: 2000,
             check_interval: 200,
+            wide_psd_ratio: 3.0,
+            wide_skin: 0.25,
             dem: DemParams::default(),
             control: WallControlParams {
                 max_vel: 10.0,
@@ -184,6 +207,12 @@ pub struct GenerationReport {
     /// Box porosity `(V_box − ΣV_i)/V_box` between the final walls (Yade's `triax.porosity`).
     pub box_porosity: f64,
     pub porosity_measure: PorosityMeasure,
+    /// The region the porosity is measured in (the final box for the box measure).
+    pub porosity_region: Aabb,
+    /// True when the interior region's margin was capped (an axis narrower than 3
+    /// margins: few spheres, or few large ones; see [`interior_region`](crate::packing::interior_region)), so the porosity includes part
+    /// of the wall layers.
+    pub porosity_region_capped: bool,
     /// Mean wall stress, Yade's sign (negative = compression).
     pub mean_stress: f64,
     pub unbalanced_force: f64,

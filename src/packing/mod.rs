@@ -10,7 +10,7 @@ mod io;
 pub mod porosity;
 
 pub use io::{parse_packing, read_packing, write_packing, PackingError, PackingWarning};
-pub use porosity::{measure_porosity, PorosityMeasure};
+pub use porosity::{interior_region, measure_porosity, PorosityMeasure};
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

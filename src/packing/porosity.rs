@@ -159,6 +159,32 @@ pub fn shrink(b: &Aabb, margin: f64) -> Aabb {
     }
 }
 
+/// The region of the interior measure of `b` with margin `margin` (a length): the box shrunk
+/// by `margin` on every side where that leaves at least `margin` (one largest diameter, by
+/// default) along each axis; along an axis narrower than 3 margins (a few spheres, or a wide
+/// PSD whose largest spheres are few) the region is the middle `min(margin, ⅔ side)` of the
+/// box instead, so it is never empty or a sliver. Returns the region and whether an axis was
+/// capped so.
+pub fn interior_region(b: &Aabb, margin: f64) -> (Aabb, bool) {
+    let mut capped = false;
+    let m: [f64; 3] = std::array::from_fn(|a| {
+        let side = b.max[a] - b.min[a];
+        if side - 2.0 * margin >= margin {
+            margin
+        } else {
+            capped = true;
+            0.5 * (side - margin.min(2.0 * side / 3.0))
+        }
+    });
+    (
+        Aabb {
+            min: std::array::from_fn(|a| b.min[a] + m[a]),
+            max: std::array::from_fn(|a| b.max[a] - m[a]),
+        },
+        capped,
+    )
+}
+
 /// Which porosity of a packing in its box (the packing generator's target, for one).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum PorosityMeasure {
@@ -167,7 +193,10 @@ pub enum PorosityMeasure {
     Box,
     /// The porosity of the box shrunk by `margin` largest PSD diameters on every side, with the
     /// spheres cut by its faces counted for their part inside: the bulk porosity, free of the
-    /// wall layers, which is what a porosity quoted for a granular material means.
+    /// wall layers, which is what a porosity quoted for a granular material means. Where the
+    /// box is narrower than 3 margins along an axis (a few spheres, or a wide PSD whose
+    /// largest spheres are few), the region is the middle margin (or ⅔ of the side if less)
+    /// along that axis, so it is never empty ([`interior_region`] says when).
     Interior { margin: f64 },
 }
 
@@ -188,7 +217,7 @@ pub fn measure_porosity(
     match measure {
         PorosityMeasure::Box => 1.0 - packing.solid_volume() / bbox.volume(),
         PorosityMeasure::Interior { margin } => {
-            region_porosity(packing, &shrink(bbox, margin * d_max))
+            region_porosity(packing, &interior_region(bbox, margin * d_max).0)
         }
     }
 }
@@ -238,6 +267,38 @@ mod tests {
         };
         let v = sphere_box_volume([0.0, 0.0, 0.0], 1.0, &b);
         assert_relative_eq!(v, PI * h * h * (3.0 - h) / 3.0, max_relative = 1e-4);
+    }
+
+    #[test]
+    fn interior_region_of_a_narrow_box_is_not_empty() {
+        let b = Aabb {
+            min: [0.0, 0.0, 0.0],
+            max: [10.0, 2.0, 1.2],
+        };
+        let (r, capped) = interior_region(&b, 1.0);
+        assert!(capped);
+        // x: shrunk by the margin; y: the middle margin; z: the middle ⅔
+        for (got, want) in r
+            .min
+            .iter()
+            .chain(&r.max)
+            .zip([1.0, 0.5, 0.2, 9.0, 1.5, 1.0])
+        {
+            assert!((got - want).abs() < 1e-12, "{r:?}");
+        }
+        let (_, capped) = interior_region(&b, 0.4);
+        assert!(!capped);
+        let (r, capped) = interior_region(&b, 0.5);
+        assert!(!capped);
+        assert_eq!(r.min, [0.5, 0.5, 0.5]);
+        // a single sphere filling the box: the capped region (its middle half) is inside it
+        let p = Packing::new(vec![nalgebra::Vector3::new(1.0, 1.0, 1.0)], vec![1.0]);
+        let b = Aabb {
+            min: [0.0; 3],
+            max: [2.0; 3],
+        };
+        let phi = measure_porosity(&p, &b, PorosityMeasure::Interior { margin: 1.0 }, 2.0);
+        assert!(phi.abs() < 1e-3, "{phi}");
     }
 
     #[test]

@@ -6,7 +6,7 @@ use super::JobError;
 use crate::check::ParamError;
 use crate::output::contract::RUN_JSON;
 use crate::output::write_atomic;
-use crate::pack::{generate_packing, GenerateError, GenerateParams, GenerationReport};
+use crate::pack::{generate_packing_with, GenerateError, GenerateParams, GenerationReport};
 use crate::packing::{write_packing, Packing};
 use std::path::{Path, PathBuf};
 
@@ -56,11 +56,16 @@ fn check_outputs(out: &Path, report: &Path) -> Result<(), JobError> {
     Ok(())
 }
 
-/// Generates the packing of `params` into `out` (Yade text format) with its run.json.
+/// Generates the packing of `params` into `out` (Yade text format) with its run.json, telling
+/// `progress` a line per stage. A packing that misses its porosity target is an error and
+/// nothing is written, unless `partial`: then the packing and its run.json
+/// (`target_reached: false`) are written and [`PackRun::missed`] says by how much.
 pub fn pack_job(
     params: &GenerateParams,
     out: &Path,
     report: Option<&Path>,
+    partial: bool,
+    progress: &mut dyn FnMut(&str),
 ) -> Result<PackRun, JobError> {
     params.check("").map_err(JobError::Param)?;
     params.psd.validate().map_err(|e| JobError::Input {
@@ -69,14 +74,14 @@ pub fn pack_job(
     })?;
     let report_path = report_path(out, report);
     check_outputs(out, &report_path)?;
-    let (packing, report, missed) = match generate_packing(params) {
+    let (packing, report, missed) = match generate_packing_with(params, progress) {
         Ok((packing, report)) => (packing, report, None),
         Err(GenerateError::PorosityUnreachable {
             target,
             achieved,
             result,
             ..
-        }) => {
+        }) if partial => {
             let (packing, report) = *result;
             (packing, report, Some((target, achieved)))
         }
