@@ -13,6 +13,10 @@
 #                   YADE_SCALE=1 adds Yade on the 320k and 1M tilings: ~30 min, ≥ 16 GB)
 #   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
 #   make reference  re-run Yade for every reference case (needs Yade)
+#   make extremes   the extremes suite of issue 13 (rescaled, shifted, renumbered packings,
+#                   lattices, wide PSDs, near-contacts, overlaps, degenerate packings; both
+#                   profiles) and the 2000-sphere wide-PSD pack timings: writes docs/extremes.md
+#                   (~2 min; EXTREMES_PACK_WIDE=0 skips the pack timings)
 
 CARGO   ?= cargo
 BIN     := target/release/twophase
@@ -23,7 +27,7 @@ PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
 PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results
+.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results extremes
 
 build: deps
 	$(CARGO) build --release
@@ -47,6 +51,10 @@ run: build
 
 test: deps
 	$(CARGO) test --release
+
+extremes: build
+	python3 scripts/extremes.py --bin $(BIN) --work target/extremes --doc docs/extremes.md \
+		$(if $(filter 0,$(EXTREMES_PACK_WIDE)),--no-pack-wide,)
 
 # proptest reads PROPTEST_RNG_SEED and PROPTEST_CASES on top of the in-code configuration; the
 # reject budget grows with the cases (prop_assume discards up to a third of the drainage cases).
