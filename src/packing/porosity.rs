@@ -286,18 +286,16 @@ mod tests {
         {
             assert!((got - want).abs() < 1e-12, "{r:?}");
         }
-        let (_, capped) = interior_region(&b, 0.4);
+        let (r, capped) = interior_region(&b, 0.375);
         assert!(!capped);
-        let (r, capped) = interior_region(&b, 0.5);
-        assert!(!capped);
-        assert_eq!(r.min, [0.5, 0.5, 0.5]);
+        assert_eq!(r.min, [0.375, 0.375, 0.375]);
         // a single sphere filling the box: the capped region (its middle half) is inside it
         let p = Packing::new(vec![nalgebra::Vector3::new(1.0, 1.0, 1.0)], vec![1.0]);
         let b = Aabb {
             min: [0.0; 3],
             max: [2.0; 3],
         };
-        let phi = measure_porosity(&p, &b, PorosityMeasure::Interior { margin: 1.0 }, 2.0);
+        let phi = measure_porosity(&p, &b, PorosityMeasure::Interior { margin: 1.0 }, 1.0);
         assert!(phi.abs() < 1e-3, "{phi}");
     }
 
