@@ -15,6 +15,10 @@
 #   make quasi-static  the coupled n1000 drainage under each DEM equilibrium criterion against a
 #                   tight reference and Yade's run: the table of docs/quasi-static.md (~10 min)
 #   make reference  re-run Yade for every reference case (needs Yade)
+#   make extremes   the extremes suite of issue 13 (rescaled, shifted, renumbered packings,
+#                   lattices, wide PSDs, near-contacts, overlaps, degenerate packings; both
+#                   profiles) and the 2000-sphere wide-PSD pack timings: writes docs/extremes.md
+#                   (~2 min; EXTREMES_PACK_WIDE=0 skips the pack timings)
 
 CARGO   ?= cargo
 BIN     := target/release/twophase
@@ -25,7 +29,7 @@ PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
 PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results study quasi-static
+.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results study quasi-static extremes
 
 build: deps
 	$(CARGO) build --release
@@ -49,6 +53,10 @@ run: build
 
 test: deps
 	$(CARGO) test --release
+
+extremes: build
+	python3 scripts/extremes.py --bin $(BIN) --work target/extremes --doc docs/extremes.md \
+		$(if $(filter 0,$(EXTREMES_PACK_WIDE)),--no-pack-wide,)
 
 # proptest reads PROPTEST_RNG_SEED and PROPTEST_CASES on top of the in-code configuration; the
 # reject budget grows with the cases (prop_assume discards up to a third of the drainage cases).
