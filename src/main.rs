@@ -56,14 +56,14 @@ struct PackArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Target box porosity, reached by lowering the contact friction at 1e5 Pa (default 0.34).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     porosity: Option<f64>,
     /// Compact to this confining stress (Pa, compressive positive) at a fixed friction
     /// (`--friction`, default 15° as Yade's example), whatever porosity results.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     stress: Option<f64>,
     /// Initial (compaction) friction angle in degrees.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     friction: Option<f64>,
     /// Packing file to write (Yade text format).
     #[arg(long)]
@@ -138,11 +138,11 @@ struct DrainArgs {
     #[arg(long, value_enum, default_value_t = Convention::Twophase)]
     convention: Convention,
     /// γ in pc = pc_norm·γ/L (default 0.0728 for packings, 1 for generic networks).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     surface_tension: Option<f64>,
     /// L in pc = pc_norm·γ/L: a number, `number-mean-diameter` or `yade-example` (packings;
     /// default number-mean-diameter; generic networks: a number, default 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     length: Option<String>,
     /// No wetting-phase trapping.
     #[arg(long)]
@@ -400,6 +400,9 @@ fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
         },
     };
     let run = twophase::pipeline::generic_drainage_job(&job, &args.out)?;
+    for w in &run.warnings {
+        eprintln!("warning: {}: {w}", dir.display());
+    }
     let last = run.drainage.result.wrc.last();
     println!(
         "drained {} pores / {} throats ({} profile, {:?} convention): {} steps, final sw {}, {} drained, {} trapped; read {:.3} s, drainage {:.3} s",

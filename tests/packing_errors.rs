@@ -118,10 +118,11 @@ fn exact_duplicate_spheres() {
 fn all_centres_coplanar() {
     let e = err("0 0 0 0.1\n1 0 0 0.1\n0 1 0 0.1\n1 1 0 0.1\n2 3 0 0.1\n");
     assert!(matches!(e, PackingError::Coplanar { count: 5, .. }), "{e}");
-    // Collinear and nearly coplanar (1e-14 of the size) too.
+    // Collinear centres are called collinear (tests/messages.rs); nearly coplanar (1e-14 of
+    // the size) is coplanar.
     assert!(matches!(
         err("0 0 0 0.1\n1 0 0 0.1\n2 0 0 0.1\n3 0 0 0.1\n"),
-        PackingError::Coplanar { .. }
+        PackingError::Collinear { .. }
     ));
     assert!(matches!(
         err("0 0 0 0.1\n1 0 0 0.1\n0 1 0 0.1\n1 1 1e-14 0.1\n"),

@@ -1,6 +1,7 @@
 //! Why a comparison could not be made: every variant names the file and, where there is one,
 //! the 1-based line, the column and the offending text. All of them mean "unusable input" (exit 2).
 
+use crate::output::text::{clip, quote};
 use std::path::PathBuf;
 
 /// A results directory, tolerances file or table that cannot be compared.
@@ -26,17 +27,17 @@ pub enum CompareError {
         message: String,
     },
 
-    #[error("{file}: the header has no column {column:?} (header: {header})")]
+    #[error("{file}: the header has no column {} (header: {})", quote(.column), clip(.header))]
     MissingColumn {
         file: PathBuf,
         column: String,
         header: String,
     },
 
-    #[error("{file}: column {column:?} appears twice in the header")]
+    #[error("{file}: column {} appears twice in the header", quote(.column))]
     DuplicateColumn { file: PathBuf, column: String },
 
-    #[error("{file}:{line}: column {column}: cannot read {value:?} as {expected}")]
+    #[error("{file}:{line}: column {}: cannot read {} as {expected}", clip(.column), quote(.value))]
     Parse {
         file: PathBuf,
         line: u64,

@@ -15,6 +15,7 @@
 //! whether the front passes through outlets) are chosen separately ([`super::Rules`]).
 
 use super::network::DrainageNetwork;
+use crate::output::text::clip;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -40,13 +41,13 @@ pub enum GenericError {
         line: u64,
         message: String,
     },
-    #[error("{}: missing column `{column}` (header has: {header})", path.display())]
+    #[error("{}: missing column `{column}` (header has: {})", path.display(), clip(.header))]
     MissingColumn {
         path: PathBuf,
         column: &'static str,
         header: String,
     },
-    #[error("{}: line {line}: {column} `{value}` {why}", path.display())]
+    #[error("{}: line {line}: {column} `{}` {why}", path.display(), clip(.value))]
     BadValue {
         path: PathBuf,
         line: u64,

@@ -28,7 +28,7 @@ mod trapping;
 pub use events::{invade_events, invade_levels, EventResult, InvasionEvent, Trapping};
 pub use network::{Criterion, DrainageNetwork, Rules};
 pub use result::{DrainageResult, WrcRow, NEVER};
-pub use schedule::{numpy_arange, Normalisation, Schedule, ScheduleSpec};
+pub use schedule::{arange_len, numpy_arange, Normalisation, Schedule, ScheduleSpec, ARANGE_LIMIT};
 pub use stepped::{drain_stepped, drain_yade_protocol, YADE_PROTOCOL_FACTOR};
 
 use crate::profile::{DrainageOptions, TrappingAt};
@@ -70,9 +70,14 @@ pub enum DrainageError {
         value: f64,
         previous: f64,
     },
-    #[error("arange({start}, {end}, {step}) is not a usable range")]
-    BadArange { start: f64, step: f64, end: f64 },
-    #[error("schedule `{spec}`: {why}")]
+    #[error("arange({start}, {end}, {step}) is not a usable range: {why}")]
+    BadArange {
+        start: f64,
+        step: f64,
+        end: f64,
+        why: String,
+    },
+    #[error("schedule `{}`: {why}", crate::output::text::clip(.spec))]
     BadScheduleSpec { spec: String, why: String },
     #[error("Yade's protocol stalls: the next entry pressure {pc} is ≤ 0, so 1.000000001·pc does not exceed it")]
     ProtocolStalled { pc: f64 },

@@ -180,19 +180,41 @@ impl Schedule {
     }
 }
 
-/// numpy's `arange(start, stop, step)` for floats (see [`Schedule::arange`]).
-pub fn numpy_arange(start: f64, step: f64, end: f64) -> Result<Vec<f64>, DrainageError> {
-    if !(start.is_finite() && step.is_finite() && end.is_finite()) || step == 0.0 {
-        return Err(DrainageError::BadArange { start, step, end });
+/// The most steps an `arange` schedule may have.
+pub const ARANGE_LIMIT: usize = 100_000_000;
+
+/// The number of values of numpy's `arange(start, stop, step)`, or why it is not usable:
+/// a non-finite value, a zero step, or more than [`ARANGE_LIMIT`] steps.
+pub fn arange_len(start: f64, step: f64, end: f64) -> Result<usize, String> {
+    if !(start.is_finite() && step.is_finite() && end.is_finite()) {
+        return Err("start, step and end must be finite".into());
+    }
+    if step == 0.0 {
+        return Err("the step is 0".into());
     }
     let len = ((end - start) / step).ceil();
     if len.is_nan() || len <= 0.0 {
+        return Ok(0);
+    }
+    if len > ARANGE_LIMIT as f64 {
+        return Err(format!(
+            "too many steps: ceil((end - start)/step) = {len}, more than the limit of {ARANGE_LIMIT} (1e8); use a larger step"
+        ));
+    }
+    Ok(len as usize)
+}
+
+/// numpy's `arange(start, stop, step)` for floats (see [`Schedule::arange`]).
+pub fn numpy_arange(start: f64, step: f64, end: f64) -> Result<Vec<f64>, DrainageError> {
+    let len = arange_len(start, step, end).map_err(|why| DrainageError::BadArange {
+        start,
+        step,
+        end,
+        why,
+    })?;
+    if len == 0 {
         return Ok(Vec::new());
     }
-    if len > 1e8 {
-        return Err(DrainageError::BadArange { start, step, end });
-    }
-    let len = len as usize;
     let mut v = Vec::with_capacity(len);
     v.push(start);
     if len > 1 {

@@ -25,6 +25,14 @@ pub struct NetworkChecks {
     pub non_positive_entry_radius: usize,
     /// Pores without a throat (never reached by the invasion; trapped if interior).
     pub isolated_pores: usize,
+    /// Pores touching both the W and the NW reservoir face (inlet and outlet at once: NW from
+    /// the start, never counted in the saturation).
+    pub both_reservoirs: usize,
+}
+
+/// The warning line of `n` pores that are both inlet and outlet.
+pub fn both_reservoirs_warning(n: usize) -> String {
+    format!("network: {n} pores both inlet and outlet (touching the W and the NW reservoir): non-wetting from the start, never counted in sw")
 }
 
 impl NetworkChecks {
@@ -58,6 +66,9 @@ impl NetworkChecks {
                 out.push(format!("network: {n} {what}"));
             }
         }
+        if self.both_reservoirs > 0 {
+            out.push(both_reservoirs_warning(self.both_reservoirs));
+        }
         out
     }
 }
@@ -81,6 +92,9 @@ impl PoreNetwork {
             }
             if self.pore_throats[p].iter().all(|&t| t == u32::MAX) {
                 c.isolated_pores += 1;
+            }
+            if self.pore_touches_w[p] && self.pore_touches_nw[p] {
+                c.both_reservoirs += 1;
             }
             let r = self.pore_body_radius[p];
             if r.is_finite() {

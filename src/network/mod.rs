@@ -11,7 +11,7 @@ mod checks;
 mod drainage_input;
 
 pub use build::{build_network, NetworkError};
-pub use checks::NetworkChecks;
+pub use checks::{both_reservoirs_warning, NetworkChecks};
 
 use crate::profile::NetworkOptions;
 use crate::walls::WallSpheres;

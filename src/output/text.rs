@@ -19,6 +19,33 @@
 
 use rayon::prelude::*;
 
+/// The most characters of an input that an error message quotes.
+pub const QUOTE_LIMIT: usize = 80;
+
+/// `s` quoted for an error message (as `{:?}` writes it), cut to its first [`QUOTE_LIMIT`]
+/// characters with `…` and its full length when longer, so a huge input line is never echoed
+/// whole.
+pub fn quote(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_LIMIT {
+        return format!("{s:?}");
+    }
+    let head: String = s.chars().take(QUOTE_LIMIT).collect();
+    let quoted = format!("{head:?}");
+    format!("{}…\" ({n} characters)", &quoted[..quoted.len() - 1])
+}
+
+/// `s` as it is when at most [`QUOTE_LIMIT`] characters, else its first [`QUOTE_LIMIT`]
+/// characters, `…` and its full length (for values quoted bare, such as numbers).
+pub fn clip(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_LIMIT {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(QUOTE_LIMIT).collect();
+    format!("{head}… ({n} characters)")
+}
+
 /// Appends `x` as `format!("{x:?}")` would write it.
 pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {

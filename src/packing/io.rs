@@ -1,6 +1,7 @@
 //! Reading and writing the packing text format, with validation.
 
 use super::Packing;
+use crate::output::text::{clip, quote};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -16,27 +17,41 @@ pub enum PackingError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{file}:{line}: column {column}: cannot parse {value:?} as a number")]
+    #[error("{file}: not UTF-8 text: line {line} (column {column}) has the byte 0x{byte:02X}; non-UTF-8 bytes are accepted in `#` comment lines only")]
+    NotUtf8 {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        byte: u8,
+    },
+    #[error("{file}:{line}: column {column}: cannot parse {} as a number", quote(.value))]
     Parse {
         file: PathBuf,
         line: usize,
         column: usize,
         value: String,
     },
-    #[error("{file}:{line}: column {column}: {value} is not finite")]
+    #[error("{file}:{line}: column {column}: {} is not finite", clip(.value))]
     NonFinite {
         file: PathBuf,
         line: usize,
         column: usize,
         value: String,
     },
-    #[error("{file}:{line}: radius {value} must be > 0")]
+    #[error("{file}:{line}: column {column}: {} overflows: coordinates and radii must be within ±{OVERFLOW_LIMIT:e} so that volumes (lengths cubed) stay finite in double precision; rescale the packing", clip(.value))]
+    Overflow {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        value: String,
+    },
+    #[error("{file}:{line}: radius {} must be > 0", clip(.value))]
     NonPositiveRadius {
         file: PathBuf,
         line: usize,
         value: String,
     },
-    #[error("{file}:{line}: expected 4 columns (x y z r), found {found}: {text:?}")]
+    #[error("{file}:{line}: expected 4 columns (x y z r), found {found}: {}", quote(.text))]
     Columns {
         file: PathBuf,
         line: usize,
@@ -53,6 +68,13 @@ pub enum PackingError {
         x: f64,
         y: f64,
         z: f64,
+    },
+    #[error("{file}: all {count} sphere centres are collinear (on the line through lines {l0} and {l1}); a 3-D triangulation needs non-coplanar centres")]
+    Collinear {
+        file: PathBuf,
+        count: usize,
+        l0: usize,
+        l1: usize,
     },
     #[error("{file}: all {count} sphere centres are coplanar (largest distance from the plane of lines {l0}, {l1}, {l2}: {distance:e}); a 3-D triangulation needs non-coplanar centres")]
     Coplanar {
@@ -71,7 +93,22 @@ pub enum PackingWarning {
     /// `count` pairs of spheres overlap (centre distance < r_i + r_j); `max_relative` is the
     /// largest overlap divided by the smaller radius.
     Overlaps { count: usize, max_relative: f64 },
+    /// The sphere on `line` lies `distance` from the bounding box of all the other spheres'
+    /// centres, more than [`FAR_SPHERE_FACTOR`] times that box's diagonal `diameter`.
+    FarSphere {
+        line: usize,
+        centre: [f64; 3],
+        distance: f64,
+        diameter: f64,
+    },
 }
+
+/// Coordinates and radii beyond ± this are refused: a volume (a length cubed) would overflow.
+pub const OVERFLOW_LIMIT: f64 = 1e100;
+
+/// A sphere farther than this many diameters of the other spheres' box from that box is warned
+/// about.
+pub const FAR_SPHERE_FACTOR: f64 = 10.0;
 
 impl std::fmt::Display for PackingWarning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -84,17 +121,72 @@ impl std::fmt::Display for PackingWarning {
                 "{count} overlapping sphere pairs (largest overlap {:.3e} of the smaller radius)",
                 max_relative
             ),
+            PackingWarning::FarSphere {
+                line,
+                centre,
+                distance,
+                diameter,
+            } => write!(
+                f,
+                "line {line}: the sphere at ({}, {}, {}) lies {distance:.3e} from the box of the other spheres, {:.0} times that box's diameter {diameter:.3e} (more than {FAR_SPHERE_FACTOR}): a stray sphere? The box, the walls and the network span it",
+                centre[0],
+                centre[1],
+                centre[2],
+                distance / diameter
+            ),
         }
     }
 }
 
 /// Read and validate a packing file.
 pub fn read_packing(path: &Path) -> Result<(Packing, Vec<PackingWarning>), PackingError> {
-    let text = std::fs::read_to_string(path).map_err(|source| PackingError::Io {
+    let bytes = std::fs::read(path).map_err(|source| PackingError::Io {
         file: path.to_path_buf(),
         source,
     })?;
-    parse_packing(&text, path)
+    parse_packing(&packing_text(bytes, path)?, path)
+}
+
+/// The text of a packing file's bytes: UTF-8, where `#` comment lines may hold other bytes
+/// (a Latin-1 `é` in a comment; they are replaced by U+FFFD); any other line with a
+/// non-UTF-8 byte is refused, naming it.
+pub fn packing_text(bytes: Vec<u8>, file: &Path) -> Result<String, PackingError> {
+    let bad = match String::from_utf8(bytes) {
+        Ok(text) => return Ok(text),
+        Err(e) => e,
+    };
+    let bytes = bad.as_bytes();
+    let mut at = bad.utf8_error().valid_up_to();
+    loop {
+        let line_start = bytes[..at]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        let line_end = bytes[at..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| at + i);
+        let line = &bytes[line_start..line_end];
+        let content = line
+            .iter()
+            .position(|b| !b.is_ascii_whitespace())
+            .map(|i| &line[i..]);
+        let comment = content.is_some_and(|c| c.starts_with(b"#"))
+            || (line_start == 0 && line.starts_with(b"\xef\xbb\xbf#"));
+        if !comment {
+            return Err(PackingError::NotUtf8 {
+                file: file.to_path_buf(),
+                line: bytes[..line_start].iter().filter(|&&b| b == b'\n').count() + 1,
+                column: at - line_start + 1,
+                byte: bytes[at],
+            });
+        }
+        match std::str::from_utf8(&bytes[line_end..]) {
+            Ok(_) => break,
+            Err(e) => at = line_end + e.valid_up_to(),
+        }
+    }
+    Ok(String::from_utf8_lossy(bytes).into_owned())
 }
 
 /// A line's fault, before the file name is attached.
@@ -102,6 +194,7 @@ enum LineFault {
     Columns { found: usize, text: String },
     Parse { column: usize, value: String },
     NonFinite { column: usize, value: String },
+    Overflow { column: usize, value: String },
     NonPositiveRadius { value: String },
 }
 
@@ -122,6 +215,12 @@ impl LineFault {
                 value,
             },
             LineFault::NonFinite { column, value } => PackingError::NonFinite {
+                file,
+                line,
+                column,
+                value,
+            },
+            LineFault::Overflow { column, value } => PackingError::Overflow {
                 file,
                 line,
                 column,
@@ -175,6 +274,12 @@ fn parse_line(raw: &str) -> Result<Option<[f64; 4]>, LineFault> {
         })?;
         if !x.is_finite() {
             return Err(LineFault::NonFinite {
+                column: k + 1,
+                value: field.to_string(),
+            });
+        }
+        if x.abs() > OVERFLOW_LIMIT {
+            return Err(LineFault::Overflow {
                 column: k + 1,
                 value: field.to_string(),
             });
@@ -238,6 +343,7 @@ pub fn parse_packing(
     text: &str,
     file: &Path,
 ) -> Result<(Packing, Vec<PackingWarning>), PackingError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     parse_in_chunks(text, file, (text.len() >> 18).clamp(1, 1024))
 }
 
@@ -289,6 +395,7 @@ fn parse_in_chunks(
             max_relative: pairs.max_relative,
         });
     }
+    warnings.extend(far_spheres(&packing.centers, &lines));
     Ok((packing, warnings))
 }
 
@@ -306,6 +413,14 @@ fn check_coplanar(
     let (i2, _) = argmax(centers, |c| u.cross(&(c - p0)).norm());
     let n = u.cross(&(centers[i2] - p0));
     let n_norm = n.norm();
+    if n_norm == 0.0 && d1 > 0.0 {
+        return Err(PackingError::Collinear {
+            file: file.to_path_buf(),
+            count: centers.len(),
+            l0: lines[0],
+            l1: lines[i1],
+        });
+    }
     let distance = if n_norm > 0.0 {
         argmax(centers, |c| (n.dot(&(c - p0)) / n_norm).abs()).1
     } else {
@@ -322,6 +437,58 @@ fn check_coplanar(
         });
     }
     Ok(())
+}
+
+/// The spheres farther from the box of the other centres than [`FAR_SPHERE_FACTOR`] times
+/// its diagonal (a sphere's "others' box" is the box of all centres with the sphere's own
+/// extremes replaced by the runners-up). O(N).
+fn far_spheres(centers: &[Vector3<f64>], lines: &[usize]) -> Vec<PackingWarning> {
+    // per axis: the two smallest and the two largest values, with the index of the extreme
+    let mut lo = [(f64::INFINITY, usize::MAX, f64::INFINITY); 3];
+    let mut hi = [(f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY); 3];
+    for (i, c) in centers.iter().enumerate() {
+        for a in 0..3 {
+            let x = c[a];
+            if x < lo[a].0 {
+                lo[a] = (x, i, lo[a].0);
+            } else if x < lo[a].2 {
+                lo[a].2 = x;
+            }
+            if x > hi[a].0 {
+                hi[a] = (x, i, hi[a].0);
+            } else if x > hi[a].2 {
+                hi[a].2 = x;
+            }
+        }
+    }
+    let mut candidates: Vec<usize> = (0..3).flat_map(|a| [lo[a].1, hi[a].1]).collect();
+    candidates.sort_unstable();
+    candidates.dedup();
+    let mut out = Vec::new();
+    for i in candidates {
+        if i >= centers.len() {
+            continue;
+        }
+        let c = centers[i];
+        let (mut gap, mut diag) = (0.0f64, 0.0f64);
+        for a in 0..3 {
+            let l = if lo[a].1 == i { lo[a].2 } else { lo[a].0 };
+            let h = if hi[a].1 == i { hi[a].2 } else { hi[a].0 };
+            diag += (h - l) * (h - l);
+            let d = (l - c[a]).max(c[a] - h).max(0.0);
+            gap += d * d;
+        }
+        let (gap, diag) = (gap.sqrt(), diag.sqrt());
+        if gap > FAR_SPHERE_FACTOR * diag {
+            out.push(PackingWarning::FarSphere {
+                line: lines[i],
+                centre: [c.x, c.y, c.z],
+                distance: gap,
+                diameter: diag,
+            });
+        }
+    }
+    out
 }
 
 fn argmax(centers: &[Vector3<f64>], f: impl Fn(&Vector3<f64>) -> f64) -> (usize, f64) {

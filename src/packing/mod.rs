@@ -2,14 +2,19 @@
 //!
 //! This module owns the packing as plain data, its file format and its porosity. It knows
 //! nothing of triangulations, fluids or mechanics: it imports no other module of the crate but
-//! the atomic file write of [`crate::output`]; packings are generated in [`crate::pack`]. A packing file has one sphere per line, `x y z r`, whitespace
+//! the atomic file write and the error-message quoting of [`crate::output`]; packings are generated in [`crate::pack`]. A packing file has one sphere per line, `x y z r`, whitespace
 //! separated, with `#` comment lines anywhere (so `yade.export.text` output and `ymport.text`
-//! input both work). Every malformed input is rejected with the file, line and value.
+//! input both work); a UTF-8 byte-order mark is skipped and comment lines may hold non-UTF-8
+//! bytes (Latin-1). Every malformed input is rejected with the file, line and value (quoted to
+//! at most 80 characters).
 
 mod io;
 pub mod porosity;
 
-pub use io::{parse_packing, read_packing, write_packing, PackingError, PackingWarning};
+pub use io::{
+    packing_text, parse_packing, read_packing, write_packing, PackingError, PackingWarning,
+    FAR_SPHERE_FACTOR, OVERFLOW_LIMIT,
+};
 pub use porosity::{measure_porosity, PorosityMeasure};
 
 use nalgebra::Vector3;

@@ -256,6 +256,32 @@ pub struct GenericRun {
     pub drainage: Drainage,
     pub read_s: f64,
     pub drainage_s: f64,
+    /// Suspicious but usable input (also in run.json `warnings`).
+    pub warnings: Vec<String>,
+}
+
+/// The warnings of a generic network: pores that are both inlet and outlet, pores without a
+/// throat.
+fn generic_warnings(net: &crate::drainage::DrainageNetwork) -> Vec<String> {
+    let mut out = Vec::new();
+    let both = (0..net.n_pores())
+        .filter(|&p| net.touches_w[p] && net.touches_nw[p])
+        .count();
+    if both > 0 {
+        out.push(crate::network::both_reservoirs_warning(both));
+    }
+    let mut has_throat = vec![false; net.n_pores()];
+    for t in &net.throat_pores {
+        has_throat[t[0] as usize] = true;
+        has_throat[t[1] as usize] = true;
+    }
+    let isolated = has_throat.iter().filter(|&&h| !h).count();
+    if isolated > 0 {
+        out.push(format!(
+            "network: {isolated} isolated pores (no throat: never invaded, counted trapped if interior)"
+        ));
+    }
+    out
 }
 
 /// `twophase drain --network`: read, drain, then `wrc.csv`, `pore_states.csv` (+ the events
@@ -274,6 +300,7 @@ pub fn generic_drainage_job(job: &GenericDrainage, out: &Path) -> Result<Generic
         });
     }
     let read_s = t0.elapsed().as_secs_f64();
+    let warnings = generic_warnings(net);
     let t1 = Instant::now();
     let options = job.profile.options().drainage;
     let schedule = job.schedule.resolve(job.norm, job.norm)?;
@@ -308,6 +335,7 @@ pub fn generic_drainage_job(job: &GenericDrainage, out: &Path) -> Result<Generic
                 "steps": d.result.wrc.len(), "events": d.events.as_ref().map(|e| e.events.len())}),
         )
         .final_state(&d)
+        .set("warnings", &warnings)
         .timings(
             record::Timings::default()
                 .with("read_s", read_s)
@@ -324,5 +352,6 @@ pub fn generic_drainage_job(job: &GenericDrainage, out: &Path) -> Result<Generic
         drainage: d,
         read_s,
         drainage_s,
+        warnings,
     })
 }

@@ -78,7 +78,7 @@ pub enum SceneError {
         key: &'static str,
         message: String,
     },
-    #[error("--set {arg}: {message}")]
+    #[error("--set {}: {message}", crate::output::text::clip(.arg))]
     Override { arg: String, message: String },
     #[error("{file}: {error}")]
     Param {
@@ -109,11 +109,51 @@ impl ProfileChoice {
 }
 
 /// A length: one of the named means of the packing, or a value.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum LengthSpec {
     Named(NamedLength),
     Value(f64),
+}
+
+/// What a length may be, for error messages.
+pub const LENGTH_CHOICES: &str =
+    "a number (a length > 0), \"number-mean-diameter\" or \"yade-example\"";
+
+impl<'de> Deserialize<'de> for LengthSpec {
+    /// A number, or one of the names; anything else is refused with the list of what is allowed
+    /// (not serde's "did not match any variant of untagged enum").
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = LengthSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(LENGTH_CHOICES)
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<LengthSpec, E> {
+                Ok(LengthSpec::Value(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<LengthSpec, E> {
+                Ok(LengthSpec::Value(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<LengthSpec, E> {
+                Ok(LengthSpec::Value(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<LengthSpec, E> {
+                match v {
+                    "number-mean-diameter" => {
+                        Ok(LengthSpec::Named(NamedLength::NumberMeanDiameter))
+                    }
+                    "yade-example" => Ok(LengthSpec::Named(NamedLength::YadeExample)),
+                    _ => Err(E::custom(format!(
+                        "unknown length {}: expected {LENGTH_CHOICES}",
+                        crate::output::text::quote(v)
+                    ))),
+                }
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// The named lengths.
@@ -256,6 +296,9 @@ impl ScheduleSetting {
                         "start {start}, step {step}, end {end}: need finite values, start > 0 (a capillary pressure), step > 0, end > start"
                     ));
                 }
+                crate::drainage::arange_len(start, step, end).map_err(|why| {
+                    format!("start {start}, step {step}, end {end} is not a usable range: {why}")
+                })?;
             }
             ScheduleSpec::Events => {}
         }

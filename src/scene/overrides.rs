@@ -8,6 +8,7 @@
 
 use super::SceneError;
 use crate::coupling::CouplingParams;
+use crate::output::text::{clip, quote};
 use std::path::Path;
 use std::str::FromStr;
 use toml::{Table, Value};
@@ -30,7 +31,7 @@ impl FromStr for Override {
     fn from_str(arg: &str) -> Result<Self, String> {
         let (key, text) = arg
             .split_once('=')
-            .ok_or_else(|| format!("{arg:?}: expected KEY=VALUE"))?;
+            .ok_or_else(|| format!("{}: expected KEY=VALUE", quote(arg)))?;
         let key = key.trim();
         if key.is_empty()
             || key
@@ -38,7 +39,9 @@ impl FromStr for Override {
                 .any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
         {
             return Err(format!(
-                "{arg:?}: `{key}` is not a dotted key (letters, digits, `_`, separated by `.`)"
+                "{}: `{}` is not a dotted key (letters, digits, `_`, separated by `.`)",
+                quote(arg),
+                clip(key)
             ));
         }
         let text = text.trim();
