@@ -119,7 +119,10 @@ struct DrainArgs {
     #[arg(long)]
     packing: Option<PathBuf>,
     /// A directory with pores.csv (id,volume,is_inlet,is_outlet) and throats.csv
-    /// (id,pore1,pore2,entry_pressure).
+    /// (id,pore1,pore2,entry_pressure), or one CSV file with both (OpenPNM's network_to_csv);
+    /// OpenPNM's names are accepted too (pore_id, throat_id, pore.volume, pore.inlet,
+    /// pore.outlet, throat.conns[0], throat.conns[1], throat.entry_pressure); without an id
+    /// column the ids are the row numbers.
     #[arg(long)]
     network: Option<PathBuf>,
     /// Results directory: wrc.csv, pore_states.csv, run.json (+ events.csv, pore_events.csv

@@ -159,3 +159,72 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
     let o = drain(&["--network", "/nonexistent", "--out", "/tmp/x"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/pores.csv"));
 }
+
+/// The network of PORES/THROATS under OpenPNM's names: no id columns (ids are row numbers, so
+/// the throat ids differ from THROATS' 10..13), dotted names, an object prefix, floats for
+/// the connections (as pandas writes a column with gaps).
+#[test]
+fn openpnm_column_names_and_its_single_file_export() {
+    use twophase::drainage::generic::{parse_generic, read_generic};
+    let canonical = parse_generic(
+        Path::new("pores.csv"),
+        PORES,
+        Path::new("throats.csv"),
+        THROATS,
+    )
+    .unwrap();
+    let pores = "pore.coords[0],pore.volume,pore.inlet,pore.outlet\n\
+                 0,1,True,False\n0,1,False,False\n0,2,False,False\n0,1,False,True\n0,1,False,False\n";
+    let throats = "net.throat.conns[0],net.throat.conns[1],net.throat.entry_pressure\n\
+                   0.0,1.0,1.0\n1.0,2.0,2.0\n2.0,3.0,3.0\n1.0,4.0,5.0\n";
+    let g = parse_generic(Path::new("p.csv"), pores, Path::new("t.csv"), throats).unwrap();
+    assert_eq!(g.network, canonical.network);
+    assert_eq!(g.pore_ids, canonical.pore_ids);
+    assert_eq!(g.throat_ids, vec![0, 1, 2, 3]);
+    // pore_id / throat_id
+    let g = parse_generic(
+        Path::new("p.csv"),
+        &PORES.replacen("id,", "pore_id,", 1),
+        Path::new("t.csv"),
+        &THROATS.replacen("id,", "throat_id,", 1),
+    )
+    .unwrap();
+    assert_eq!(g, canonical);
+
+    // one file, as network_to_csv writes it: throat rows, pore columns empty past Np
+    let joined = "throat.conns[0],throat.conns[1],throat.entry_pressure,pore.volume,pore.inlet,pore.outlet\n\
+                  0,1,1.0,1.0,True,False\n1,2,2.0,1.0,False,False\n2,3,3.0,2.0,False,False\n\
+                  1,4,5.0,1.0,False,True\n,,,1.0,False,False\n";
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("net.csv");
+    std::fs::write(&file, joined).unwrap();
+    let g = read_generic(&file).unwrap();
+    assert_eq!(g.network, canonical.network);
+    let out = tempfile::tempdir().unwrap();
+    let o = drain(&[
+        "--network",
+        file.to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let wrc = std::fs::read_to_string(out.path().join("wrc.csv")).unwrap();
+    assert!(
+        wrc.ends_with("1,2.0,2.0,0.25,2,1,0.3333333333333333\n"),
+        "{wrc}"
+    );
+
+    // a missing column lists its names
+    let e = parse_generic(
+        Path::new("p.csv"),
+        "pore.volume,pore.inlet\n1,1\n",
+        Path::new("t.csv"),
+        THROATS,
+    )
+    .unwrap_err()
+    .to_string();
+    assert_eq!(
+        e,
+        "p.csv: missing column `is_outlet` (under any of the names `is_outlet`, `pore.outlet`, `pore.is_outlet`; header has: pore.volume,pore.inlet)"
+    );
+}

@@ -3,8 +3,17 @@
 //! * `pores.csv`: `id,volume,is_inlet,is_outlet`
 //! * `throats.csv`: `id,pore1,pore2,entry_pressure`
 //!
-//! Columns are found by header name (any order; other columns are ignored). Ids are integers,
-//! unique per file; `pore1`/`pore2` name pore ids. Booleans are `0/1` or `true/false` (any case).
+//! or from the one file OpenPNM's `network_to_csv`/`project_to_csv` writes (pore and throat
+//! columns side by side, the shorter table's rows left empty).
+//!
+//! Columns are found by header name (any order; other columns are ignored), each under any of
+//! its names ([`PORE_COLUMNS`], [`THROAT_COLUMNS`]): ours, `pore_id`/`throat_id`, and
+//! OpenPNM's export names (`pore.volume`, `pore.inlet`, `pore.outlet`, `throat.conns[0]`,
+//! `throat.conns[1]`, `throat.entry_pressure`, also behind an object prefix such as
+//! `net.pore.volume`). Without an id column, the ids are the row numbers 0, 1, 2, … (OpenPNM's
+//! indices). A row whose wanted fields are all empty is skipped. Ids are integers (an integral
+//! float such as `3.0`, as pandas writes a column with gaps, is accepted), unique per file;
+//! `pore1`/`pore2` name pore ids. Booleans are `0/1` or `true/false` (any case).
 //! Volumes must be finite and ≥ 0; entry pressures may be ±inf (`inf`: never invades) but not
 //! NaN. There must be at least one inlet. Every error names the file, the line and the value.
 //!
@@ -41,10 +50,11 @@ pub enum GenericError {
         line: u64,
         message: String,
     },
-    #[error("{}: missing column `{column}` (header has: {})", path.display(), clip(.header))]
+    #[error("{}: missing column `{column}` (under any of the names `{names}`; header has: {})", path.display(), clip(.header))]
     MissingColumn {
         path: PathBuf,
         column: &'static str,
+        names: String,
         header: String,
     },
     #[error("{}: line {line}: {column} `{}` {why}", path.display(), clip(.value))]
@@ -82,14 +92,53 @@ pub enum GenericError {
     NoPores { path: PathBuf },
 }
 
+/// One wanted column: its names, the first ours (used in messages), and whether it may be
+/// absent (then its fields are empty).
+#[derive(Clone, Copy, Debug)]
+pub struct Column {
+    pub names: &'static [&'static str],
+    pub optional: bool,
+}
+
+const fn col(names: &'static [&'static str], optional: bool) -> Column {
+    Column { names, optional }
+}
+
+/// The columns of the pore table: id (optional), volume, is_inlet, is_outlet.
+pub const PORE_COLUMNS: [Column; 4] = [
+    col(&["id", "pore_id", "pore.id"], true),
+    col(&["volume", "pore.volume"], false),
+    col(&["is_inlet", "pore.inlet", "pore.is_inlet"], false),
+    col(&["is_outlet", "pore.outlet", "pore.is_outlet"], false),
+];
+
+/// The columns of the throat table: id (optional), pore1, pore2, entry_pressure.
+pub const THROAT_COLUMNS: [Column; 4] = [
+    col(&["id", "throat_id", "throat.id"], true),
+    col(&["pore1", "throat.conns[0]"], false),
+    col(&["pore2", "throat.conns[1]"], false),
+    col(&["entry_pressure", "throat.entry_pressure"], false),
+];
+
+/// Whether header `h` is the column `name`: equal, or (for OpenPNM's dotted names) `name`
+/// behind an object prefix (`net.pore.volume`, as `project_to_csv` writes).
+fn is_column(h: &str, name: &str) -> bool {
+    h == name
+        || (name.contains('.')
+            && h.len() > name.len()
+            && h.ends_with(name)
+            && h.as_bytes()[h.len() - name.len() - 1] == b'.')
+}
+
 /// Streams the rows of one table: `row(line, fields)` gets each record's wanted fields (trimmed)
-/// in the order of `wanted`. A structural CSV error anywhere in the file is reported before a
+/// in the order of `wanted` (an absent optional column gives empty fields; a row whose fields
+/// are all empty is skipped). A structural CSV error anywhere in the file is reported before a
 /// value error of an earlier row (as when the whole table is read first): after `row` fails,
 /// the rest of the file is still scanned for one.
 fn for_each_row(
     path: &Path,
     text: &str,
-    wanted: &[&'static str],
+    wanted: &[Column],
     mut row: impl FnMut(u64, &[&str]) -> Result<(), GenericError>,
 ) -> Result<usize, GenericError> {
     // Fields are trimmed of ASCII whitespace here rather than by the reader (whose trimming
@@ -107,16 +156,23 @@ fn for_each_row(
         .map(|h| trim(h).to_string())
         .collect();
     let mut columns = Vec::with_capacity(wanted.len());
-    for &w in wanted {
-        let i = header
+    for w in wanted {
+        let found = w
+            .names
             .iter()
-            .position(|h| h == w)
-            .ok_or_else(|| GenericError::MissingColumn {
-                path: path.to_path_buf(),
-                column: w,
-                header: header.join(","),
-            })?;
-        columns.push(i);
+            .find_map(|name| header.iter().position(|h| is_column(h, name)));
+        match found {
+            Some(i) => columns.push(i),
+            None if w.optional => columns.push(usize::MAX),
+            None => {
+                return Err(GenericError::MissingColumn {
+                    path: path.to_path_buf(),
+                    column: w.names[0],
+                    names: w.names.join("`, `"),
+                    header: header.join(","),
+                })
+            }
+        }
     }
     assert!(columns.len() <= 8, "at most 8 wanted columns");
     let mut rec = csv::ByteRecord::new();
@@ -131,6 +187,9 @@ fn for_each_row(
         let mut fields = [""; 8];
         for (k, &c) in columns.iter().enumerate() {
             fields[k] = trim(rec.get(c).unwrap_or(b""));
+        }
+        if fields.iter().all(|f| f.is_empty()) {
+            continue;
         }
         rows += 1;
         if let Err(e) = row(line, &fields[..columns.len()]) {
@@ -170,8 +229,22 @@ impl Fields<'_> {
     }
 
     fn int(&self, line: u64, v: &str, name: &'static str) -> Result<i64, GenericError> {
-        v.parse::<i64>()
-            .map_err(|_| self.bad(line, name, v, "is not an integer"))
+        v.parse::<i64>().or_else(|_| {
+            // pandas writes an integer column with gaps as floats: `3.0`
+            match v.parse::<f64>() {
+                Ok(x) if x.fract() == 0.0 && x.abs() < 9.0e15 => Ok(x as i64),
+                _ => Err(self.bad(line, name, v, "is not an integer")),
+            }
+        })
+    }
+
+    /// The id in `v`, or the row number when the table has no id column.
+    fn id(&self, line: u64, v: &str, row: usize) -> Result<i64, GenericError> {
+        if v.is_empty() {
+            Ok(row as i64)
+        } else {
+            self.int(line, v, "id")
+        }
     }
 
     fn float(&self, line: u64, v: &str, name: &'static str) -> Result<f64, GenericError> {
@@ -242,18 +315,22 @@ impl IdIndex {
     }
 }
 
-/// Reads `pores.csv` and `throats.csv` from `dir`.
+/// Reads `pores.csv` and `throats.csv` from the directory `dir`, or both tables from the one
+/// file `dir` (OpenPNM's `network_to_csv` export).
 pub fn read_generic(dir: &Path) -> Result<GenericNetwork, GenericError> {
-    let read = |name: &str| -> Result<(PathBuf, String), GenericError> {
-        let path = dir.join(name);
+    let read = |path: PathBuf| -> Result<(PathBuf, String), GenericError> {
         let text = std::fs::read_to_string(&path).map_err(|source| GenericError::Io {
             path: path.clone(),
             source,
         })?;
         Ok((path, text))
     };
-    let (pp, pt) = read("pores.csv")?;
-    let (tp, tt) = read("throats.csv")?;
+    if dir.is_file() {
+        let (p, t) = read(dir.to_path_buf())?;
+        return parse_generic(&p, &t, &p, &t);
+    }
+    let (pp, pt) = read(dir.join("pores.csv"))?;
+    let (tp, tt) = read(dir.join("throats.csv"))?;
     parse_generic(&pp, &pt, &tp, &tt)
 }
 
@@ -273,36 +350,31 @@ pub fn parse_generic(
     let guess = pores_text.len() / 24;
     pore_ids.reserve(guess);
     volume.reserve(guess);
-    let n = for_each_row(
-        pores_path,
-        pores_text,
-        &["id", "volume", "is_inlet", "is_outlet"],
-        |line, r| {
-            let id = f.int(line, r[0], "id")?;
-            let v = f.float(line, r[1], "volume")?;
-            if !v.is_finite() {
-                return Err(f.bad(line, "volume", r[1], "is not finite"));
-            }
-            if v < 0.0 {
-                return Err(f.bad(line, "volume", r[1], "is negative"));
-            }
-            let i = f.boolean(line, r[2], "is_inlet")?;
-            let o = f.boolean(line, r[3], "is_outlet")?;
-            index
-                .insert(id, line)
-                .map_err(|first_line| GenericError::DuplicateId {
-                    path: pores_path.to_path_buf(),
-                    line,
-                    id,
-                    first_line,
-                })?;
-            pore_ids.push(id);
-            volume.push(v);
-            inlet.push(i);
-            outlet.push(o);
-            Ok(())
-        },
-    )?;
+    let n = for_each_row(pores_path, pores_text, &PORE_COLUMNS, |line, r| {
+        let id = f.id(line, r[0], pore_ids.len())?;
+        let v = f.float(line, r[1], "volume")?;
+        if !v.is_finite() {
+            return Err(f.bad(line, "volume", r[1], "is not finite"));
+        }
+        if v < 0.0 {
+            return Err(f.bad(line, "volume", r[1], "is negative"));
+        }
+        let i = f.boolean(line, r[2], "is_inlet")?;
+        let o = f.boolean(line, r[3], "is_outlet")?;
+        index
+            .insert(id, line)
+            .map_err(|first_line| GenericError::DuplicateId {
+                path: pores_path.to_path_buf(),
+                line,
+                id,
+                first_line,
+            })?;
+        pore_ids.push(id);
+        volume.push(v);
+        inlet.push(i);
+        outlet.push(o);
+        Ok(())
+    })?;
     if n == 0 {
         return Err(GenericError::NoPores {
             path: pores_path.to_path_buf(),
@@ -320,46 +392,41 @@ pub fn parse_generic(
     let mut seen = IdIndex::default();
     let mut throat_pores = Vec::with_capacity(guess);
     let mut entry = Vec::with_capacity(guess);
-    for_each_row(
-        throats_path,
-        throats_text,
-        &["id", "pore1", "pore2", "entry_pressure"],
-        |line, r| {
-            let id = f.int(line, r[0], "id")?;
-            let mut ends = [0u32; 2];
-            let mut raw = [0i64; 2];
-            for (k, name) in [(1usize, "pore1"), (2, "pore2")] {
-                let pid = f.int(line, r[k], name)?;
-                raw[k - 1] = pid;
-                ends[k - 1] = index.get(pid).ok_or(GenericError::UnknownPore {
-                    path: throats_path.to_path_buf(),
-                    line,
-                    column: name,
-                    id: pid,
-                })?;
-            }
-            if ends[0] == ends[1] {
-                return Err(GenericError::SelfLoop {
-                    path: throats_path.to_path_buf(),
-                    line,
-                    id,
-                    pore: raw[0],
-                });
-            }
-            let e = f.float(line, r[3], "entry_pressure")?;
-            seen.insert(id, line)
-                .map_err(|first_line| GenericError::DuplicateId {
-                    path: throats_path.to_path_buf(),
-                    line,
-                    id,
-                    first_line,
-                })?;
-            throat_ids.push(id);
-            throat_pores.push(ends);
-            entry.push(e);
-            Ok(())
-        },
-    )?;
+    for_each_row(throats_path, throats_text, &THROAT_COLUMNS, |line, r| {
+        let id = f.id(line, r[0], throat_ids.len())?;
+        let mut ends = [0u32; 2];
+        let mut raw = [0i64; 2];
+        for (k, name) in [(1usize, "pore1"), (2, "pore2")] {
+            let pid = f.int(line, r[k], name)?;
+            raw[k - 1] = pid;
+            ends[k - 1] = index.get(pid).ok_or(GenericError::UnknownPore {
+                path: throats_path.to_path_buf(),
+                line,
+                column: name,
+                id: pid,
+            })?;
+        }
+        if ends[0] == ends[1] {
+            return Err(GenericError::SelfLoop {
+                path: throats_path.to_path_buf(),
+                line,
+                id,
+                pore: raw[0],
+            });
+        }
+        let e = f.float(line, r[3], "entry_pressure")?;
+        seen.insert(id, line)
+            .map_err(|first_line| GenericError::DuplicateId {
+                path: throats_path.to_path_buf(),
+                line,
+                id,
+                first_line,
+            })?;
+        throat_ids.push(id);
+        throat_pores.push(ends);
+        entry.push(e);
+        Ok(())
+    })?;
 
     let reservoir: Vec<bool> = (0..n).map(|p| inlet[p] || outlet[p]).collect();
     Ok(GenericNetwork {

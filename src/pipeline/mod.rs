@@ -294,7 +294,11 @@ pub fn generic_drainage_job(job: &GenericDrainage, out: &Path) -> Result<Generic
     let net = &g.network;
     if job.rules.trapping && !net.touches_w.iter().any(|&o| o) {
         return Err(JobError::Input {
-            what: job.network.join(contract::PORES).display().to_string(),
+            what: if job.network.is_file() {
+                job.network.display().to_string()
+            } else {
+                job.network.join(contract::PORES).display().to_string()
+            },
             why: "no pore has is_outlet set: trapping needs an outlet (or pass --no-trapping)"
                 .into(),
         });
