@@ -11,13 +11,15 @@
 #                   DEM_BENCH_40K=0, DEM_BENCH_PACK=0, COUPLED_BENCH_40K=0 skip the 40k rows;
 #                   SCALE_BENCH=0 skips the whole-command rows, SCALE_1M=0 their 1M runs,
 #                   YADE_SCALE=1 adds Yade on the 320k and 1M tilings: ~30 min, ≥ 16 GB)
-#   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
+#   make match PACKING=FILE [STAGE=network|drainage|coupled] [PROFILE=yade]   run both codes on
+#                   one packing at that stage, gate with twophase compare
 #   make reference  re-run Yade for every reference case (needs Yade)
 
 CARGO   ?= cargo
 BIN     := target/release/twophase
 RESULTS ?= results
 PROFILE ?= yade
+STAGE   ?= network
 CASES   := loose30 n1000 n5000
 PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
@@ -60,15 +62,13 @@ proptest-long: deps
 	PROPTEST_CASES=$(PROPTEST_LONG_FORCES_CASES) $(CARGO) test --release --test forces_properties && \
 	echo "proptest-long: passed with PROPTEST_RNG_SEED=$$seed"
 
-# Both codes on one packing, then the agreement report (exit 1 if a gated tolerance fails).
+# Both codes on one packing at one stage (STAGE=network|drainage|coupled; the schedule PC_START,
+# PC_STEP, PC_END and SURFACE_TENSION the same for both), then the agreement report: exit 1 if
+# a gated tolerance fails (scripts/match.sh).
 match: build deps-yade
-	@test -n "$(PACKING)" || { echo "usage: make match PACKING=FILE [PROFILE=yade] [TOLERANCES=FILE]"; exit 2; }
-	@mkdir -p $(RESULTS)/match
-	PACKING=$(PACKING) OUT=$(RESULTS)/match/yade-network yade -x -n yade-scripts/network.py
-	$(BIN) network --packing $(PACKING) --out $(RESULTS)/match/rust-network --profile $(PROFILE)
-	$(BIN) compare $(RESULTS)/match/rust-network $(RESULTS)/match/yade-network \
-	  $(if $(TOLERANCES),--tolerances $(TOLERANCES)) --report $(RESULTS)/match/report.md
-	@echo "report: $(RESULTS)/match/report.md"
+	PACKING=$(PACKING) STAGE=$(STAGE) PROFILE=$(PROFILE) RESULTS=$(RESULTS) TOLERANCES=$(TOLERANCES) \
+	  BIN=$(BIN) $(foreach v,PC_START PC_STEP PC_END SURFACE_TENSION FORCE_STEPS,$(if $($(v)),$(v)=$($(v)))) \
+	  scripts/match.sh
 
 reference: deps-yade
 	for c in $(CASES); do SKIP_PACKING=1 yade-scripts/make_case.sh reference-data/$$c; done
