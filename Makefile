@@ -13,6 +13,8 @@
 #                   YADE_SCALE=1 adds Yade on the 320k and 1M tilings: ~30 min, ≥ 16 GB)
 #   make match PACKING=FILE [STAGE=network|drainage|coupled] [PROFILE=yade]   run both codes on
 #                   one packing at that stage, gate with twophase compare
+#   make fuzz       the packing, scene and network readers fuzzed, 1e6 inputs each (FUZZ_CASES
+#                   per generator, two generators per parser; ~10 min)
 #   make reference  re-run Yade for every reference case (needs Yade)
 
 CARGO   ?= cargo
@@ -21,11 +23,12 @@ RESULTS ?= results
 PROFILE ?= yade
 STAGE   ?= network
 CASES   := loose30 n1000 n5000
+FUZZ_CASES ?= 500000
 PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
 PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results
+.PHONY: run test proptest-long fuzz bench match reference deps deps-yade build clean-results
 
 build: deps
 	$(CARGO) build --release
@@ -61,6 +64,12 @@ proptest-long: deps
 	PROPTEST_CASES=$(PROPTEST_LONG_DRAINAGE_CASES) $(CARGO) test --release --test drainage_oracle && \
 	PROPTEST_CASES=$(PROPTEST_LONG_FORCES_CASES) $(CARGO) test --release --test forces_properties && \
 	echo "proptest-long: passed with PROPTEST_RNG_SEED=$$seed"
+
+# The packing, scene and generic-network readers fuzzed (tests/fuzz.rs): FUZZ_CASES inputs per
+# generator, two generators per parser (arbitrary bytes; the format's own pieces), so 1e6
+# inputs per parser by default (~10 min on 2 cores); `make test` runs 2000 per generator.
+fuzz: deps
+	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release --test fuzz -- --nocapture
 
 # Both codes on one packing at one stage (STAGE=network|drainage|coupled; the schedule PC_START,
 # PC_STEP, PC_END and SURFACE_TENSION the same for both), then the agreement report: exit 1 if
