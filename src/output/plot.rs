@@ -205,10 +205,95 @@ pub struct SlicePanel {
     pub phase: Vec<u8>,
 }
 
+/// The colour of a phase code in the slices.
+fn phase_colour(code: u8) -> RGBColor {
+    match code {
+        0 | 3 => RGBColor(70, 130, 220), // wetting
+        2 => RGBColor(20, 40, 140),      // trapped wetting
+        _ => RGBColor(235, 250, 250),    // non-wetting
+    }
+}
+
+/// The colour of the spheres' cross-sections in the slices.
+const SOLID: RGBColor = RGBColor(150, 100, 60);
+
+/// The slices' legend: (colour, label).
+pub const SLICE_LEGEND: [(RGBColor, &str); 4] = [
+    (RGBColor(70, 130, 220), "W (wetting)"),
+    (RGBColor(235, 250, 250), "NW (non-wetting)"),
+    (RGBColor(20, 40, 140), "trapped W"),
+    (SOLID, "solid (spheres)"),
+];
+
+/// Height of the legend strip under the slices, in pixels.
+const LEGEND_H: u32 = 40;
+
+/// The first row with ink of "pc" drawn at y = 0 in the figure font of `size` pixels (the top
+/// of its x-height), measured by drawing it.
+fn pc_ink_top(size: u32) -> i32 {
+    let (w, h) = (4 * size, 2 * size);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let area = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let style = TextStyle::from(("sans-serif", size).into_font()).color(&BLACK);
+        if area.draw_text("pc", &style, (2, 0)).is_err() {
+            return size as i32 / 3;
+        }
+        let _ = area.present();
+    }
+    (0..h)
+        .find(|&y| (0..w).any(|x| buf[((y * w + x) * 3) as usize] < 128))
+        .map_or(size as i32 / 3, |y| y as i32)
+}
+
+/// Writes `text` centred at (`cx`, `y`), where each `pc̄` is drawn as `pc` with a bar drawn
+/// over it: the fonts' combining macron (U+0304) is placed after the `c`, not over it.
+fn draw_barred_text<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    text: &str,
+    size: u32,
+    cx: i32,
+    y: i32,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let style = TextStyle::from(("sans-serif", size).into_font()).color(&BLACK);
+    let parts: Vec<&str> = text.split("pc\u{304}").collect();
+    let width = |t: &str| -> Result<i32, Box<dyn std::error::Error>> {
+        Ok(area.estimate_text_size(t, &style)?.0 as i32)
+    };
+    let pc_w = width("pc")?;
+    let mut total = 0;
+    for (i, part) in parts.iter().enumerate() {
+        total += width(part)?;
+        if i + 1 < parts.len() {
+            total += pc_w;
+        }
+    }
+    let mut x = cx - total / 2;
+    for (i, part) in parts.iter().enumerate() {
+        area.draw_text(part, &style, (x, y))?;
+        x += width(part)?;
+        if i + 1 < parts.len() {
+            area.draw_text("pc", &style, (x, y))?;
+            // the bar: a little above the ink of "pc" (its x-height)
+            let bar_y = y + pc_ink_top(size) - (size as i32 / 8).max(2);
+            area.draw(&PathElement::new(
+                vec![(x + 1, bar_y), (x + pc_w - 1, bar_y)],
+                BLACK.stroke_width((size / 12).max(1)),
+            ))?;
+            x += pc_w;
+        }
+    }
+    Ok(())
+}
+
 /// A vertical slice through the packing like the seed's Fig. 5: the plane `z = z0` (the box's
 /// mid-depth), each pore cut by it filled with its phase (blue wetting, white non-wetting,
 /// dark blue trapped wetting), the spheres' cross-sections drawn in brown on top. Panels side
-/// by side, PNG only.
+/// by side with a colour legend ([`SLICE_LEGEND`]) under them, PNG only. A `pc̄` in a title is
+/// drawn as `pc` with a bar.
 pub fn draw_slices(
     path: &Path,
     net: &crate::network::PoreNetwork,
@@ -226,13 +311,15 @@ pub fn draw_slices(
         msg: e.to_string(),
     };
     {
-        let root =
-            BitMapBackend::new(&png, (w * panels.len().max(1) as u32, h)).into_drawing_area();
+        let width = w * panels.len().max(1) as u32;
+        let root = BitMapBackend::new(&png, (width, h + LEGEND_H)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(Box::new(e)))?;
-        let areas = root.split_evenly((1, panels.len().max(1)));
+        let (top, legend) = root.split_vertically(h);
+        let areas = top.split_evenly((1, panels.len().max(1)));
         for (panel, area) in panels.iter().zip(areas.iter()) {
             draw_slice_panel(area, panel, &polygons, packing, &bbox, z0).map_err(err)?;
         }
+        draw_slice_legend(&legend, width).map_err(err)?;
         root.present().map_err(|e| err(Box::new(e)))?;
     }
     Ok(png)
@@ -318,21 +405,18 @@ fn draw_slice_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
+    let (w, _) = area.dim_in_pixel();
+    draw_barred_text(area, &panel.title, 18, w as i32 / 2, 8)?;
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 18))
         .margin(8)
+        .margin_top(34)
         .build_cartesian_2d(bbox.min[0]..bbox.max[0], bbox.min[1]..bbox.max[1])?;
-    let colour = |code: u8| match code {
-        0 | 3 => RGBColor(70, 130, 220), // wetting
-        2 => RGBColor(20, 40, 140),      // trapped wetting
-        _ => RGBColor(235, 250, 250),    // non-wetting
-    };
     chart.draw_series(
         polygons
             .iter()
-            .map(|(c, poly)| Polygon::new(poly.clone(), colour(panel.phase[*c]).filled())),
+            .map(|(c, poly)| Polygon::new(poly.clone(), phase_colour(panel.phase[*c]).filled())),
     )?;
-    let brown = RGBColor(150, 100, 60);
+    let brown = SOLID;
     chart.draw_series(
         packing
             .centers
@@ -352,6 +436,38 @@ where
                 })
             }),
     )?;
+    Ok(())
+}
+
+/// The legend strip: a swatch (outlined, so the near-white NW shows) and a label per phase.
+fn draw_slice_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    width: u32,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let style = TextStyle::from(("sans-serif", 16).into_font()).color(&BLACK);
+    let (sw, gap, pad) = (18i32, 28i32, 8i32);
+    let mut items = Vec::new();
+    let mut total = 0;
+    for (colour, label) in SLICE_LEGEND {
+        let tw = area.estimate_text_size(label, &style)?.0 as i32;
+        items.push((colour, label, tw));
+        total += sw + pad + tw;
+    }
+    total += gap * (items.len() as i32 - 1);
+    let mut x = (width as i32 - total).max(0) / 2;
+    let y = (LEGEND_H as i32 - sw) / 2;
+    for (colour, label, tw) in items {
+        area.draw(&Rectangle::new([(x, y), (x + sw, y + sw)], colour.filled()))?;
+        area.draw(&Rectangle::new(
+            [(x, y), (x + sw, y + sw)],
+            BLACK.stroke_width(1),
+        ))?;
+        area.draw_text(label, &style, (x + sw + pad, y + 1))?;
+        x += sw + pad + tw + gap;
+    }
     Ok(())
 }
 
@@ -533,5 +649,85 @@ mod tests {
         assert!(std::fs::metadata(png).unwrap().len() > 1000);
         let text = std::fs::read_to_string(svg).unwrap();
         assert!(text.contains("<svg") && text.contains("sw"));
+    }
+
+    /// Renders `f` on a white `w`×`h` RGB buffer.
+    fn render(
+        w: u32,
+        h: u32,
+        f: impl FnOnce(&DrawingArea<BitMapBackend, plotters::coord::Shift>),
+    ) -> Vec<u8> {
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            f(&root);
+            root.present().unwrap();
+        }
+        buf
+    }
+
+    #[test]
+    fn pc_bar_is_a_bar_over_pc() {
+        if ensure_font().is_err() {
+            return;
+        }
+        let (w, h) = (200u32, 40u32);
+        let barred = render(w, h, |a| {
+            draw_barred_text(a, "pc\u{304}", 18, 100, 8).unwrap()
+        });
+        let plain = render(w, h, |a| draw_barred_text(a, "pc", 18, 100, 8).unwrap());
+        let dark = |b: &[u8], x: u32, y: u32| b[((y * w + x) * 3) as usize] < 128;
+        let differ: Vec<(u32, u32)> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| dark(&barred, x, y) != dark(&plain, x, y))
+            .collect();
+        assert!(!differ.is_empty(), "no bar drawn");
+        // every changed pixel is dark and in one thin band of rows: a bar, not a glyph
+        let rows: std::collections::BTreeSet<u32> = differ.iter().map(|p| p.1).collect();
+        assert!(rows.len() <= 2, "rows {rows:?}");
+        assert!(differ.iter().all(|&(x, y)| dark(&barred, x, y)));
+        // the bar spans the letters: at least 12 px wide, and above the "pc" glyphs' ink
+        let (x0, x1) = (
+            differ.iter().map(|p| p.0).min().unwrap(),
+            differ.iter().map(|p| p.0).max().unwrap(),
+        );
+        assert!(x1 - x0 >= 12, "{x0}..{x1}");
+        let bar_row = *rows.iter().next().unwrap();
+        let ink_top = (0..h)
+            .find(|&y| (x0..=x1).any(|x| dark(&plain, x, y)))
+            .unwrap();
+        assert!(
+            bar_row <= ink_top + 2,
+            "bar at row {bar_row}, ink from {ink_top}"
+        );
+        // and nothing is drawn where the combining macron used to float, after the "c"
+        assert!((x1 + 3..w).all(|x| (0..h).all(|y| dark(&barred, x, y) == dark(&plain, x, y))));
+    }
+
+    #[test]
+    fn slice_legend_shows_every_phase() {
+        if ensure_font().is_err() {
+            return;
+        }
+        let w = 800u32;
+        let buf = render(w, LEGEND_H, |a| draw_slice_legend(a, w).unwrap());
+        for (colour, label) in SLICE_LEGEND {
+            let n = buf
+                .chunks(3)
+                .filter(|p| p[0] == colour.0 && p[1] == colour.1 && p[2] == colour.2)
+                .count();
+            assert!(n >= 16 * 16, "{label}: {n} pixels of its colour");
+        }
+        let labels: Vec<&str> = SLICE_LEGEND.iter().map(|l| l.1).collect();
+        assert_eq!(
+            labels,
+            [
+                "W (wetting)",
+                "NW (non-wetting)",
+                "trapped W",
+                "solid (spheres)"
+            ]
+        );
     }
 }
