@@ -524,7 +524,7 @@ mod tests {
         );
         assert_eq!(
             err(PORES, "id,pore1,entry_pressure\n0,7,1\n"),
-            "throats.csv: missing column `pore2` (header has: id,pore1,entry_pressure)"
+            "throats.csv: missing column `pore2` (under any of the names `pore2`, `throat.conns[1]`; header has: id,pore1,entry_pressure)"
         );
         assert_eq!(
             err(PORES, "id,pore1,pore2,entry_pressure\n0,7.5,8,1\n"),
