@@ -14,7 +14,7 @@
 #   make match PACKING=FILE [STAGE=network|drainage|coupled] [PROFILE=yade]   run both codes on
 #                   one packing at that stage, gate with twophase compare
 #   make fuzz       the packing, scene and network readers fuzzed, 1e6 inputs each (FUZZ_CASES
-#                   per generator, two generators per parser; ~10 min)
+#                   per generator, two generators per parser; ~200 s of CPU)
 #   make reference  re-run Yade for every reference case (needs Yade)
 
 CARGO   ?= cargo
@@ -67,7 +67,8 @@ proptest-long: deps
 
 # The packing, scene and generic-network readers fuzzed (tests/fuzz.rs): FUZZ_CASES inputs per
 # generator, two generators per parser (arbitrary bytes; the format's own pieces), so 1e6
-# inputs per parser by default (~10 min on 2 cores); `make test` runs 2000 per generator.
+# inputs per parser by default (~200 s of CPU: 31 min wall on the shared 2-core machine at load
+# ~10); `make test` runs 2000 per generator (~2.5 s).
 fuzz: deps
 	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release --test fuzz -- --nocapture
 

@@ -349,3 +349,17 @@ fn one_cause_per_error_and_the_file_in_write_errors() {
     );
     assert_eq!(e.matches("(os error").count(), 1, "{e}");
 }
+
+#[test]
+fn a_huge_scene_line_is_not_echoed_whole() {
+    let text = format!("packing = \"p\"\nx = [{} 1 2]\n", "1,".repeat(100_000));
+    let e = Scene::from_toml(&text, Path::new("s.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.len() < 1000, "{} characters", e.len());
+    assert!(
+        e.starts_with("s.toml: TOML parse error at line 2, column 200009"),
+        "{e}"
+    );
+    assert!(e.contains(" characters)\n"), "{e}");
+}

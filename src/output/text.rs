@@ -46,6 +46,28 @@ pub fn clip(s: &str) -> String {
     format!("{head}… ({n} characters)")
 }
 
+/// `s` with every quoted input line (a TOML parser's snippet, `12 | text` and its `   | ^`
+/// marker line) longer than 120 characters cut to its first 120 (`…` and the line's length).
+pub fn clip_lines(s: &str) -> String {
+    const LINE: usize = QUOTE_LIMIT + 40;
+    let snippet = |l: &str| {
+        l.trim_start_matches(|c: char| c == ' ' || c.is_ascii_digit())
+            .starts_with('|')
+    };
+    s.split('\n')
+        .map(|l| {
+            let n = l.chars().count();
+            if n <= LINE || !snippet(l) {
+                l.to_string()
+            } else {
+                let head: String = l.chars().take(LINE).collect();
+                format!("{head}… ({n} characters)")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Appends `x` as `format!("{x:?}")` would write it.
 pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {

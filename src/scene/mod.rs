@@ -70,7 +70,7 @@ pub enum SceneError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{file}: {message}")]
+    #[error("{file}: {}", crate::output::text::clip_lines(.message))]
     Toml { file: PathBuf, message: String },
     #[error("{file}: `{key}`: {message}")]
     Invalid {
