@@ -11,9 +11,14 @@
 #                   DEM_BENCH_40K=0, DEM_BENCH_PACK=0, COUPLED_BENCH_40K=0 skip the 40k rows;
 #                   SCALE_BENCH=0 skips the whole-command rows, SCALE_1M=0 their 1M runs,
 #                   YADE_SCALE=1 adds Yade on the 320k and 1M tilings: ~30 min, ≥ 16 GB)
-#   make match PACKING=FILE [PROFILE=yade]   run both codes on one packing, write the report
+#   make match PACKING=FILE [STAGE=network|drainage|coupled] [PROFILE=yade]   run both codes on
+#                   one packing at that stage, gate with twophase compare
+#   make fuzz       the packing, scene and network readers fuzzed, 1e6 inputs each (FUZZ_CASES
+#                   per generator, two generators per parser; ~200 s of CPU)
 #   make quasi-static  the coupled n1000 drainage under each DEM equilibrium criterion against a
 #                   tight reference and Yade's run: the table of docs/quasi-static.md (~10 min)
+#   make study      every knob's cost and error (twophase study): docs/speed-accuracy.md and the
+#                   README's advice (~40 min; STUDY_QUICK=1: the n1000 drainage knobs, 1 min)
 #   make reference  re-run Yade for every reference case (needs Yade)
 #   make extremes   the extremes suite of issue 13 (rescaled, shifted, renumbered packings,
 #                   lattices, wide PSDs, near-contacts, overlaps, degenerate packings; both
@@ -24,12 +29,14 @@ CARGO   ?= cargo
 BIN     := target/release/twophase
 RESULTS ?= results
 PROFILE ?= yade
+STAGE   ?= network
 CASES   := loose30 n1000 n5000
+FUZZ_CASES ?= 500000
 PROPTEST_LONG_CASES          ?= 200000
 PROPTEST_LONG_DRAINAGE_CASES ?= 50000
 PROPTEST_LONG_FORCES_CASES   ?= 2000
 
-.PHONY: run test proptest-long bench match reference deps deps-yade build clean-results study quasi-static extremes
+.PHONY: run test proptest-long fuzz bench match reference deps deps-yade build clean-results study quasi-static extremes
 
 build: deps
 	$(CARGO) build --release
@@ -76,15 +83,20 @@ proptest-long: deps
 study: build
 	BIN=$(BIN) scripts/speed_accuracy.sh target/study
 
-# Both codes on one packing, then the agreement report (exit 1 if a gated tolerance fails).
+# The packing, scene and generic-network readers fuzzed (tests/fuzz.rs): FUZZ_CASES inputs per
+# generator, two generators per parser (arbitrary bytes; the format's own pieces), so 1e6
+# inputs per parser by default (~200 s of CPU: 31 min wall on the shared 2-core machine at load
+# ~10); `make test` runs 2000 per generator (~2.5 s).
+fuzz: deps
+	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release --test fuzz -- --nocapture
+
+# Both codes on one packing at one stage (STAGE=network|drainage|coupled; the schedule PC_START,
+# PC_STEP, PC_END and SURFACE_TENSION the same for both), then the agreement report: exit 1 if
+# a gated tolerance fails (scripts/match.sh).
 match: build deps-yade
-	@test -n "$(PACKING)" || { echo "usage: make match PACKING=FILE [PROFILE=yade] [TOLERANCES=FILE]"; exit 2; }
-	@mkdir -p $(RESULTS)/match
-	PACKING=$(PACKING) OUT=$(RESULTS)/match/yade-network yade -x -n yade-scripts/network.py
-	$(BIN) network --packing $(PACKING) --out $(RESULTS)/match/rust-network --profile $(PROFILE)
-	$(BIN) compare $(RESULTS)/match/rust-network $(RESULTS)/match/yade-network \
-	  $(if $(TOLERANCES),--tolerances $(TOLERANCES)) --report $(RESULTS)/match/report.md
-	@echo "report: $(RESULTS)/match/report.md"
+	PACKING=$(PACKING) STAGE=$(STAGE) PROFILE=$(PROFILE) RESULTS=$(RESULTS) TOLERANCES=$(TOLERANCES) \
+	  BIN=$(BIN) $(foreach v,PC_START PC_STEP PC_END SURFACE_TENSION FORCE_STEPS,$(if $($(v)),$(v)=$($(v)))) \
+	  scripts/match.sh
 
 reference: deps-yade
 	for c in $(CASES); do SKIP_PACKING=1 yade-scripts/make_case.sh reference-data/$$c; done

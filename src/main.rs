@@ -56,14 +56,14 @@ struct PackArgs {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Target box porosity, reached by lowering the contact friction at 1e5 Pa (default 0.34).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     porosity: Option<f64>,
     /// Compact to this confining stress (Pa, compressive positive) at a fixed friction
     /// (`--friction`, default 15° as Yade's example), whatever porosity results.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     stress: Option<f64>,
     /// Initial (compaction) friction angle in degrees.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     friction: Option<f64>,
     /// Packing file to write (Yade text format).
     #[arg(long)]
@@ -137,7 +137,10 @@ struct DrainArgs {
     #[arg(long)]
     packing: Option<PathBuf>,
     /// A directory with pores.csv (id,volume,is_inlet,is_outlet) and throats.csv
-    /// (id,pore1,pore2,entry_pressure).
+    /// (id,pore1,pore2,entry_pressure), or one CSV file with both (OpenPNM's network_to_csv);
+    /// OpenPNM's names are accepted too (pore_id, throat_id, pore.volume, pore.inlet,
+    /// pore.outlet, throat.conns[0], throat.conns[1], throat.entry_pressure); without an id
+    /// column the ids are the row numbers.
     #[arg(long)]
     network: Option<PathBuf>,
     /// Results directory: wrc.csv, pore_states.csv, run.json (+ events.csv, pore_events.csv
@@ -156,11 +159,11 @@ struct DrainArgs {
     #[arg(long, value_enum, default_value_t = Convention::Twophase)]
     convention: Convention,
     /// γ in pc = pc_norm·γ/L (default 0.0728 for packings, 1 for generic networks).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     surface_tension: Option<f64>,
     /// L in pc = pc_norm·γ/L: a number, `number-mean-diameter` or `yade-example` (packings;
     /// default number-mean-diameter; generic networks: a number, default 1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     length: Option<String>,
     /// No wetting-phase trapping.
     #[arg(long)]
@@ -418,6 +421,9 @@ fn drain_generic(args: &DrainArgs, dir: PathBuf) -> anyhow::Result<ExitCode> {
         },
     };
     let run = twophase::pipeline::generic_drainage_job(&job, &args.out)?;
+    for w in &run.warnings {
+        eprintln!("warning: {}: {w}", dir.display());
+    }
     let last = run.drainage.result.wrc.last();
     println!(
         "drained {} pores / {} throats ({} profile, {:?} convention): {} steps, final sw {}, {} drained, {} trapped; read {:.3} s, drainage {:.3} s",

@@ -19,6 +19,55 @@
 
 use rayon::prelude::*;
 
+/// The most characters of an input that an error message quotes.
+pub const QUOTE_LIMIT: usize = 80;
+
+/// `s` quoted for an error message (as `{:?}` writes it), cut to its first [`QUOTE_LIMIT`]
+/// characters with `…` and its full length when longer, so a huge input line is never echoed
+/// whole.
+pub fn quote(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_LIMIT {
+        return format!("{s:?}");
+    }
+    let head: String = s.chars().take(QUOTE_LIMIT).collect();
+    let quoted = format!("{head:?}");
+    format!("{}…\" ({n} characters)", &quoted[..quoted.len() - 1])
+}
+
+/// `s` as it is when at most [`QUOTE_LIMIT`] characters, else its first [`QUOTE_LIMIT`]
+/// characters, `…` and its full length (for values quoted bare, such as numbers).
+pub fn clip(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_LIMIT {
+        return s.to_string();
+    }
+    let head: String = s.chars().take(QUOTE_LIMIT).collect();
+    format!("{head}… ({n} characters)")
+}
+
+/// `s` with every quoted input line (a TOML parser's snippet, `12 | text` and its `   | ^`
+/// marker line) longer than 120 characters cut to its first 120 (`…` and the line's length).
+pub fn clip_lines(s: &str) -> String {
+    const LINE: usize = QUOTE_LIMIT + 40;
+    let snippet = |l: &str| {
+        l.trim_start_matches(|c: char| c == ' ' || c.is_ascii_digit())
+            .starts_with('|')
+    };
+    s.split('\n')
+        .map(|l| {
+            let n = l.chars().count();
+            if n <= LINE || !snippet(l) {
+                l.to_string()
+            } else {
+                let head: String = l.chars().take(LINE).collect();
+                format!("{head}… ({n} characters)")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Appends `x` as `format!("{x:?}")` would write it.
 pub fn push_f64(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {
