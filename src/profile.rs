@@ -103,6 +103,35 @@ pub enum SolidVolumeMethod {
     WallPlanes,
 }
 
+/// The frame the network's geometry is computed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coordinates {
+    /// The packing's coordinates as given, as Yade: every difference of two centres carries a
+    /// rounding error of ε·|x| (and Yade's literal thirds one of ~1e-9·|x| in the volumes of
+    /// cells with two walls), so the numbers depend on where the origin is. A run warns when
+    /// |x|/r_min exceeds 1e3 (`network::checks`).
+    Input,
+    /// Coordinates centred on the box (the box centre subtracted before the triangulation):
+    /// the geometry does not depend on a translation of the packing beyond the rounding of
+    /// the input itself. The network's walls stay in the input's coordinates.
+    BoxCentred,
+}
+
+/// How the void volume of a cell is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VoidVolumeMethod {
+    /// Yade's: cell volume minus the spheres' sectors r³Ω/3 (`network.solid_volume`): wrong
+    /// (even negative) when a sphere reaches through the face opposite its centre, and the
+    /// lens of an overlapping pair is counted twice.
+    Sectors,
+    /// Cell volume minus the exact volume of the union of the vertex spheres' pieces inside
+    /// the cell (walls as planes; `geometry::union_volume`): never negative, lenses counted
+    /// once. Reads neither `solid_volume` nor (for the cell volume) anything but 1/3.
+    ExactUnion,
+}
+
 /// Every network switch; a profile is a set of defaults for these.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -115,6 +144,8 @@ pub struct NetworkOptions {
     pub wall_throats: WallThroatMethod,
     pub wall_volume_constants: WallVolumeConstants,
     pub solid_volume: SolidVolumeMethod,
+    pub coordinates: Coordinates,
+    pub void_volume: VoidVolumeMethod,
 }
 
 impl NetworkOptions {
@@ -127,6 +158,8 @@ impl NetworkOptions {
                 wall_throats: WallThroatMethod::InscribedHugeSpheres,
                 wall_volume_constants: WallVolumeConstants::YadeLiteral,
                 solid_volume: SolidVolumeMethod::YadeFarCentres,
+                coordinates: Coordinates::Input,
+                void_volume: VoidVolumeMethod::Sectors,
             },
             Profile::Exact => NetworkOptions {
                 body_radius: BodyRadiusMethod::Exact,
@@ -135,6 +168,8 @@ impl NetworkOptions {
                 wall_throats: WallThroatMethod::MspPlanes,
                 wall_volume_constants: WallVolumeConstants::Exact,
                 solid_volume: SolidVolumeMethod::WallPlanes,
+                coordinates: Coordinates::BoxCentred,
+                void_volume: VoidVolumeMethod::ExactUnion,
             },
         }
     }

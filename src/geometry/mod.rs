@@ -23,6 +23,7 @@ pub(crate) mod proptest_seed;
 pub mod solid_angle;
 #[cfg(test)]
 pub(crate) mod test_support;
+pub mod union_volume;
 pub mod vec3;
 
 pub use vec3::Vec3;

@@ -8,10 +8,12 @@ use crate::geometry::exact::{
 };
 use crate::geometry::inscribed_circle::inscribed_radius_yade;
 use crate::geometry::msp::{msp_yade_to, MspBranch, YADE_ROOT_TOLERANCE};
+use crate::geometry::union_volume::union_volume;
 use crate::geometry::CellVertex;
 use crate::packing::{Aabb, Packing};
 use crate::profile::{
-    BodyRadiusMethod, MspSolver, NetworkOptions, SolidVolumeMethod, WallThroatMethod,
+    BodyRadiusMethod, Coordinates, MspSolver, NetworkOptions, SolidVolumeMethod, VoidVolumeMethod,
+    WallThroatMethod,
 };
 use crate::triangulation::{regular_triangulation, TriangulationError, INFINITE};
 use crate::walls::WallSpheres;
@@ -48,6 +50,26 @@ pub fn build_network(
     }
     let n = packing.len();
     let bbox = bbox.unwrap_or_else(|| packing.extents());
+    // The walls the network keeps are in the input's coordinates (later stages combine them
+    // with the input packing); the geometry below may use centred ones.
+    let input_walls = WallSpheres::yade(&bbox);
+    let centred_packing;
+    let (packing, bbox) = match options.coordinates {
+        Coordinates::Input => (packing, bbox),
+        Coordinates::BoxCentred => {
+            let c =
+                nalgebra::Vector3::from(std::array::from_fn(|a| 0.5 * (bbox.min[a] + bbox.max[a])));
+            centred_packing = Packing::new(
+                packing.centers.iter().map(|x| x - c).collect(),
+                packing.radii.clone(),
+            );
+            let shifted = Aabb {
+                min: std::array::from_fn(|a| bbox.min[a] - c[a]),
+                max: std::array::from_fn(|a| bbox.max[a] - c[a]),
+            };
+            (&centred_packing, shifted)
+        }
+    };
     let walls = WallSpheres::yade(&bbox);
     let mut timings = NetworkTimings::default();
 
@@ -94,11 +116,26 @@ pub fn build_network(
         .map(|c| {
             let v = cell_vertices(c);
             let vol = cell_volume(&v, options.wall_volume_constants);
-            let solid = match options.solid_volume {
-                SolidVolumeMethod::WallPlanes => solid_volume_exact(&v),
-                SolidVolumeMethod::YadeFarCentres => solid_volume_yade(&v),
-            };
-            (vol, vol.abs() - solid.abs())
+            match options.void_volume {
+                VoidVolumeMethod::Sectors => {
+                    let solid = match options.solid_volume {
+                        SolidVolumeMethod::WallPlanes => solid_volume_exact(&v),
+                        SolidVolumeMethod::YadeFarCentres => solid_volume_yade(&v),
+                    };
+                    (vol, vol.abs() - solid.abs())
+                }
+                // The union lies in the cell: a cell the spheres fill comes out at 0 up to
+                // rounding, clamped; anything more negative is kept for the checks to report.
+                VoidVolumeMethod::ExactUnion => {
+                    let void = vol.abs() - union_volume(&v).volume;
+                    let void = if void < 0.0 && void >= -1e-12 * vol.abs() {
+                        0.0
+                    } else {
+                        void
+                    };
+                    (vol, void)
+                }
+            }
         })
         .collect();
     let (pore_volume, pore_void_volume): (Vec<f64>, Vec<f64>) = volumes.into_iter().unzip();
@@ -145,7 +182,7 @@ pub fn build_network(
 
     Ok(PoreNetwork {
         n_spheres: n,
-        walls: Some(walls),
+        walls: Some(input_walls),
         options: Some(*options),
         reservoir_faces: faces,
         hidden: tri.hidden,

@@ -5,6 +5,7 @@
 
 use super::PoreNetwork;
 use crate::packing::Packing;
+use crate::profile::Coordinates;
 use serde::Serialize;
 
 /// Counts of unphysical or suspicious entries of a network (run.json `checks`).
@@ -25,12 +26,45 @@ pub struct NetworkChecks {
     pub non_positive_entry_radius: usize,
     /// Pores without a throat (never reached by the invasion; trapped if interior).
     pub isolated_pores: usize,
+    /// Present when the geometry is computed in the input's coordinates
+    /// (`network.coordinates = "input"`, as Yade) and they are too far from the origin for
+    /// Yade's arithmetic ([`COORDINATE_LIMIT`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coordinate_precision: Option<CoordinatePrecision>,
+}
+
+/// |x|/r_min above which the input's coordinates cost more than Yade's own tolerance: the
+/// volumes of cells with two walls then err by more than 1e-6 relative (Yade's MS-P bisection
+/// stops at 1e-6·r_max).
+pub const COORDINATE_LIMIT: f64 = 1e3;
+
+/// What computing in the input's coordinates costs (measured by `scripts/translation.py`: n1000
+/// shifted by 1e3, 1e6, 1e9, the yade profile's volumes move by 2.41e-9·shift/r_min relative).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CoordinatePrecision {
+    /// max |x| over the spheres' extents, over the smallest radius.
+    pub magnitude_over_r_min: f64,
+    /// ε·|x|/r_min: the relative rounding of a difference of two centres at the smallest scale.
+    pub rounding_error: f64,
+    /// (1 − 3·0.333333333)·|x|/r_min = 1e-9·|x|/r_min: the relative error of the volumes of
+    /// cells with two walls, from Yade's literal thirds (`network.wall_volume_constants`).
+    pub wall_volume_error: f64,
 }
 
 impl NetworkChecks {
     /// One line per kind found, for stderr and run.json `warnings`.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if let Some(p) = &self.coordinate_precision {
+            out.push(format!(
+                "network: the coordinates reach {:.3e}·r_min from the origin, beyond what the \
+                 input's coordinates keep (as Yade, {COORDINATE_LIMIT:e}·r_min): expect relative \
+                 errors of ~{:.1e} in the volumes of cells with two walls (Yade's 0.333333333) \
+                 and ~{:.1e} in every difference of centres (ε·|x|/r_min); shift the packing \
+                 towards the origin, or set network.coordinates = \"box-centred\"",
+                p.magnitude_over_r_min, p.wall_volume_error, p.rounding_error
+            ));
+        }
         if self.negative_void_volume > 0 {
             out.push(format!(
                 "network: {} pores with a negative void volume (most negative {:.3e})",
@@ -98,6 +132,20 @@ impl PoreNetwork {
                 if centres.len() >= 2 && r > span {
                     c.body_radius_beyond_cell += 1;
                 }
+            }
+        }
+        if self.options.map(|o| o.coordinates) == Some(Coordinates::Input) && !packing.is_empty() {
+            let b = packing.extents();
+            let m = (0..3)
+                .map(|a| b.min[a].abs().max(b.max[a].abs()))
+                .fold(0.0, f64::max);
+            let ratio = m / packing.radius_range().0;
+            if ratio > COORDINATE_LIMIT {
+                c.coordinate_precision = Some(CoordinatePrecision {
+                    magnitude_over_r_min: ratio,
+                    rounding_error: f64::EPSILON * ratio,
+                    wall_volume_error: (1.0 - 3.0 * 0.333333333) * ratio,
+                });
             }
         }
         c.non_positive_entry_radius = self

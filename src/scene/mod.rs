@@ -51,8 +51,8 @@ use crate::drainage::ScheduleSpec;
 use crate::forces::Gauge;
 use crate::packing::Packing;
 use crate::profile::{
-    BodyRadiusMethod, ContactLines, ForceMethod, MspSolver, Profile, ProfileOptions,
-    SolidVolumeMethod, TrappingAt, WallThroatMethod, WallVolumeConstants,
+    BodyRadiusMethod, ContactLines, Coordinates, ForceMethod, MspSolver, Profile, ProfileOptions,
+    SolidVolumeMethod, TrappingAt, VoidVolumeMethod, WallThroatMethod, WallVolumeConstants,
 };
 use crate::walls::WALL_NAMES;
 use serde::{Deserialize, Serialize};
@@ -326,6 +326,10 @@ pub struct NetworkSection {
     pub wall_throats: Option<WallThroatMethod>,
     pub wall_volume_constants: Option<WallVolumeConstants>,
     pub solid_volume: Option<SolidVolumeMethod>,
+    /// `input` or `box-centred`.
+    pub coordinates: Option<Coordinates>,
+    /// `sectors` or `exact-union`.
+    pub void_volume: Option<VoidVolumeMethod>,
 }
 
 /// `[drainage]`: overrides of the profile's drainage switches.
@@ -648,6 +652,8 @@ impl Scene {
         net.wall_throats = n.wall_throats.unwrap_or(net.wall_throats);
         net.wall_volume_constants = n.wall_volume_constants.unwrap_or(net.wall_volume_constants);
         net.solid_volume = n.solid_volume.unwrap_or(net.solid_volume);
+        net.coordinates = n.coordinates.unwrap_or(net.coordinates);
+        net.void_volume = n.void_volume.unwrap_or(net.void_volume);
         let d = &mut o.drainage;
         d.trapping_at = self.drainage.trapping_at.unwrap_or(d.trapping_at);
         d.tie_tolerance = self.drainage.tie_tolerance.unwrap_or(d.tie_tolerance);

@@ -1,0 +1,772 @@
+//! The exact volume of the spheres inside a cell: the union of the vertex spheres' pieces
+//! inside the cell's polyhedron (walls as planes), each lens of an overlapping pair counted
+//! once (the exact profile's `network.void_volume = "exact-union"`).
+//!
+//! The cell is the convex polyhedron P of the exact profile: the tetrahedron of four sphere
+//! centres; with walls, conv(sphere centres) + cone(outward wall normals) cut by the wall planes
+//! (1 wall: the prism from the sphere triangle to the wall; 2 walls: the wedge from the sphere
+//! pair to the corner line; 3 walls: the box from the centre to the corner), the region whose
+//! volume `cell_volume` gives.
+//!
+//! **Two ways, one answer.** By inclusion–exclusion, vol(∪Bᵢ ∩ P) = Σ vol(Bᵢ ∩ P) −
+//! Σ vol(Bᵢ ∩ Bⱼ ∩ P) + (triple terms). Where a sphere stays clear of every face of P not
+//! through its centre, Bᵢ ∩ P is the sector r³Ω/3 (Ω the solid angle of P at the centre; the
+//! sectors formula). Where an overlapping pair's lens is clear of every face not through the
+//! edge cᵢcⱼ, Bᵢ ∩ Bⱼ ∩ P is the lens cut by the dihedral wedge of that edge, and since the lens
+//! is a solid of revolution about the edge, its volume is vol(lens)·θ/2π (θ the dihedral angle).
+//! When every sphere and lens is clear that way and no three spheres overlap pairwise, this
+//! closed form is the exact answer ([`UnionPath::Closed`]). Otherwise (a sphere reaching
+//! through a face, a lens cut by a face, three mutually overlapping spheres, a sphere inside
+//! another) the volume is integrated over slices ([`UnionPath::Slices`]): the area of the union
+//! of discs inside the convex polygon P ∩ {z} is exact (Green's theorem over its boundary,
+//! circular arcs and polygon segments), and the slice areas are integrated in z by adaptive
+//! Gauss–Legendre quadrature between the heights where the slices change topology (poles, the
+//! polyhedron's vertices, the extremes of the sphere–face and sphere–sphere circles, the
+//! crossings of edges and spheres), to 1e-13 of the cell's bounding box (or the rounding of the slice areas).
+//!
+//! Nothing here knows about networks or Yade; the input is centred on the spheres' mean.
+
+use super::cell_volume::solid_volume_exact;
+use super::vec3::{add, cross, dot, norm, scale, sub, Vec3};
+use super::CellVertex;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+/// Which way the volume was computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnionPath {
+    /// Sectors minus wedge-cut lenses (closed form).
+    Closed,
+    /// Slices integrated in z.
+    Slices,
+    /// The cell has no volume (flat) or no sphere: 0.
+    Empty,
+}
+
+/// The volume of the spheres inside a cell and how it was computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UnionVolume {
+    pub volume: f64,
+    pub path: UnionPath,
+    /// Overlapping vertex pairs whose lens was subtracted once.
+    pub lenses: u8,
+}
+
+/// A face of the polyhedron: the half-space n·x ≤ d (n the unit outward normal) and the
+/// sphere vertices lying on it (bit i: sphere i of the cell's sphere list).
+#[derive(Clone, Copy, Debug)]
+struct Face {
+    n: Vec3,
+    d: f64,
+    on: u8,
+}
+
+/// The cell polyhedron in local coordinates.
+#[derive(Clone, Debug)]
+struct Polyhedron {
+    faces: Vec<Face>,
+    vertices: Vec<Vec3>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Ball {
+    c: Vec3,
+    r: f64,
+}
+
+fn unit(v: Vec3) -> Option<Vec3> {
+    let l = norm(&v);
+    (l > 0.0 && l.is_finite()).then(|| scale(&v, 1.0 / l))
+}
+
+/// The face through `p` with normal direction `n`, oriented so that `inside` (a direction
+/// from `p` into the polyhedron) points inwards.
+fn face(p: &Vec3, n: Vec3, inside: &Vec3, on: u8) -> Option<Face> {
+    let mut n = unit(n)?;
+    if dot(&n, inside) > 0.0 {
+        n = scale(&n, -1.0);
+    }
+    Some(Face {
+        n,
+        d: dot(&n, p),
+        on,
+    })
+}
+
+fn axis(a: usize) -> Vec3 {
+    let mut e = [0.0; 3];
+    e[a] = 1.0;
+    e
+}
+
+/// The polyhedron of a cell (sphere centres already local) and its balls; `None` when it is
+/// flat (a zero normal).
+fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron> {
+    let p: Vec<Vec3> = balls.iter().map(|b| b.c).collect();
+    let mut faces = Vec::new();
+    let mut vertices = p.clone();
+    // outward direction towards wall (axis, inward sign, plane): −inward·e
+    let towards = |&(a, s, _): &(usize, f64, f64)| scale(&axis(a), -s);
+    let wall_face = |&(a, s, w): &(usize, f64, f64)| Face {
+        n: scale(&axis(a), -s),
+        d: -s * w,
+        on: 0,
+    };
+    let onto = |x: &Vec3, &(a, _, w): &(usize, f64, f64)| {
+        let mut y = *x;
+        y[a] = w;
+        y
+    };
+    match (p.len(), walls.len()) {
+        (4, 0) => {
+            for i in 0..4 {
+                let [a, b, c] = [(i + 1) % 4, (i + 2) % 4, (i + 3) % 4];
+                let n = cross(&sub(&p[b], &p[a]), &sub(&p[c], &p[a]));
+                let on = (1 << a) | (1 << b) | (1 << c);
+                faces.push(face(&p[a], n, &sub(&p[i], &p[a]), on)?);
+            }
+        }
+        (3, 1) => {
+            let w = walls[0];
+            let e = towards(&w);
+            faces.push(wall_face(&w));
+            let n = cross(&sub(&p[1], &p[0]), &sub(&p[2], &p[0]));
+            if dot(&n, &e).abs() <= 1e-14 * norm(&n) {
+                return None;
+            }
+            faces.push(face(&p[0], n, &e, 0b111)?);
+            for i in 0..3 {
+                let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+                let n = cross(&sub(&p[j], &p[i]), &e);
+                faces.push(face(&p[i], n, &sub(&p[k], &p[i]), (1 << i) | (1 << j))?);
+            }
+            vertices.extend(p.iter().map(|x| onto(x, &w)));
+        }
+        (2, 2) => {
+            let (wa, wb) = (walls[0], walls[1]);
+            let (da, db) = (towards(&wa), towards(&wb));
+            faces.push(wall_face(&wa));
+            faces.push(wall_face(&wb));
+            let e = sub(&p[1], &p[0]);
+            faces.push(face(&p[0], cross(&e, &da), &db, 0b11)?);
+            faces.push(face(&p[0], cross(&e, &db), &da, 0b11)?);
+            let end = cross(&da, &db);
+            faces.push(face(&p[0], end, &e, 0b01)?);
+            faces.push(face(&p[1], end, &scale(&e, -1.0), 0b10)?);
+            for x in &p {
+                let (a, b) = (onto(x, &wa), onto(x, &wb));
+                vertices.extend([a, b, onto(&a, &wb)]);
+            }
+        }
+        (1, 3) => {
+            for w in walls {
+                faces.push(wall_face(w));
+                let n = scale(&towards(w), -1.0);
+                faces.push(Face {
+                    n,
+                    d: dot(&n, &p[0]),
+                    on: 0b1,
+                });
+            }
+            let mut corners = vec![p[0]];
+            for w in walls {
+                let next: Vec<Vec3> = corners.iter().map(|x| onto(x, w)).collect();
+                corners.extend(next);
+            }
+            vertices = corners;
+        }
+        _ => return None,
+    }
+    Some(Polyhedron { faces, vertices })
+}
+
+/// The exact volume of the union of the vertex spheres' pieces inside the cell `v` (walls as
+/// planes), and how it was computed. The cell's own volume (`cell_volume`) bounds it.
+pub fn union_volume(v: &[CellVertex; 4]) -> UnionVolume {
+    let (balls, walls, origin) = local(v);
+    let empty = UnionVolume {
+        volume: 0.0,
+        path: UnionPath::Empty,
+        lenses: 0,
+    };
+    if balls.is_empty() {
+        return empty;
+    }
+    let Some(poly) = polyhedron(&balls, &walls) else {
+        return empty;
+    };
+    if let Some((lens_volume, lenses)) = closed_form_lenses(&balls, &poly) {
+        // The sectors exactly as the sectors formula computes them.
+        let local_cell = v.map(|x| match x {
+            CellVertex::Sphere { center, radius } => CellVertex::Sphere {
+                center: sub(&center, &origin),
+                radius,
+            },
+            w => w,
+        });
+        return UnionVolume {
+            volume: solid_volume_exact(&local_cell) - lens_volume,
+            path: UnionPath::Closed,
+            lenses,
+        };
+    }
+    let lenses = overlapping_pairs(&balls);
+    UnionVolume {
+        volume: slice_volume(&balls, &poly),
+        path: UnionPath::Slices,
+        lenses,
+    }
+}
+
+/// The same volume always by slices (tests compare the two ways).
+pub fn union_volume_by_slices(v: &[CellVertex; 4]) -> f64 {
+    let (balls, walls, _) = local(v);
+    match polyhedron(&balls, &walls) {
+        Some(poly) if !balls.is_empty() => slice_volume(&balls, &poly),
+        _ => 0.0,
+    }
+}
+
+/// Balls centred on their mean, walls (axis, inward sign, plane) in the same frame, the origin.
+fn local(v: &[CellVertex; 4]) -> (Vec<Ball>, Vec<(usize, f64, f64)>, Vec3) {
+    let mut balls = Vec::new();
+    let mut walls = Vec::new();
+    let mut origin = [0.0; 3];
+    let mut k = 0.0;
+    for x in v {
+        if let CellVertex::Sphere { center, .. } = x {
+            origin = add(&origin, center);
+            k += 1.0;
+        }
+    }
+    if k > 0.0 {
+        origin = scale(&origin, 1.0 / k);
+    }
+    for x in v {
+        match x {
+            CellVertex::Sphere { center, radius } => balls.push(Ball {
+                c: sub(center, &origin),
+                r: *radius,
+            }),
+            CellVertex::Wall(w) => walls.push((w.axis, w.inward, w.plane - origin[w.axis])),
+        }
+    }
+    (balls, walls, origin)
+}
+
+fn overlapping_pairs(balls: &[Ball]) -> u8 {
+    let mut n = 0;
+    for i in 0..balls.len() {
+        for j in i + 1..balls.len() {
+            if norm(&sub(&balls[i].c, &balls[j].c)) < balls[i].r + balls[j].r {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Relative slack on "a sphere is clear of a face": a sphere tangent to a wall (the box is the
+/// spheres' extents) must not leave the closed form for a crossing of a few ulps.
+const CLEAR: f64 = 1e-9;
+
+/// Σ vol(lens)·θ/2π over the overlapping pairs when the closed form holds, with their number;
+/// `None` when it does not (the volume must be integrated).
+fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
+    let n = balls.len();
+    for (i, b) in balls.iter().enumerate() {
+        for f in &poly.faces {
+            if f.on & (1 << i) == 0 && f.d - dot(&f.n, &b.c) < b.r * (1.0 - CLEAR) {
+                return None;
+            }
+        }
+    }
+    let mut overlap = [[false; 4]; 4];
+    let mut total = 0.0;
+    let mut lenses = 0;
+    for i in 0..n {
+        for j in i + 1..n {
+            let (bi, bj) = (balls[i], balls[j]);
+            let axis = sub(&bj.c, &bi.c);
+            let d = norm(&axis);
+            if !(d < bi.r + bj.r) {
+                continue;
+            }
+            if d <= (bi.r - bj.r).abs() {
+                return None;
+            }
+            overlap[i][j] = true;
+            overlap[j][i] = true;
+            let both = (1u8 << i) | (1 << j);
+            let edge: Vec<&Face> = poly.faces.iter().filter(|f| f.on & both == both).collect();
+            if edge.len() != 2 {
+                return None;
+            }
+            // the lens: its circle at x1 from cᵢ along the axis, radius a; cap heights
+            let x1 = (d * d + bi.r * bi.r - bj.r * bj.r) / (2.0 * d);
+            let a = (bi.r * bi.r - x1 * x1).max(0.0).sqrt();
+            let reach = a.max(bi.r - x1).max(bj.r - (d - x1));
+            let m = add(&bi.c, &scale(&axis, x1 / d));
+            for f in &poly.faces {
+                if f.on & both != both && f.d - dot(&f.n, &m) < reach {
+                    return None;
+                }
+            }
+            let (n1, n2) = (edge[0].n, edge[1].n);
+            let theta = PI - norm(&cross(&n1, &n2)).atan2(dot(&n1, &n2));
+            total += lens_volume(bi.r, bj.r, d) * theta / (2.0 * PI);
+            lenses += 1;
+        }
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                if overlap[i][j] && overlap[j][k] && overlap[i][k] {
+                    return None;
+                }
+            }
+        }
+    }
+    Some((total, lenses))
+}
+
+/// Volume of the intersection of two balls at distance `d` (|r1 − r2| < d < r1 + r2).
+pub fn lens_volume(r1: f64, r2: f64, d: f64) -> f64 {
+    let h = r1 + r2 - d;
+    PI * h * h * (d * d + 2.0 * d * (r1 + r2) - 3.0 * (r1 - r2) * (r1 - r2)) / (12.0 * d)
+}
+
+// ---------------------------------------------------------------------------------------
+// Slices
+
+/// ∫ area((∪ discs) ∩ (P ∩ {z})) dz.
+fn slice_volume(balls: &[Ball], poly: &Polyhedron) -> f64 {
+    // drop exact duplicates (their boundaries would coincide)
+    let mut uniq: Vec<Ball> = Vec::new();
+    for b in balls {
+        if !uniq.iter().any(|u| u.c == b.c && u.r == b.r) && b.r > 0.0 {
+            uniq.push(*b);
+        }
+    }
+    let balls = &uniq;
+    if balls.is_empty() {
+        return 0.0;
+    }
+    let zmin = poly
+        .vertices
+        .iter()
+        .map(|v| v[2])
+        .fold(f64::INFINITY, f64::min)
+        .max(
+            balls
+                .iter()
+                .map(|b| b.c[2] - b.r)
+                .fold(f64::INFINITY, f64::min),
+        );
+    let zmax = poly
+        .vertices
+        .iter()
+        .map(|v| v[2])
+        .fold(f64::NEG_INFINITY, f64::max)
+        .min(
+            balls
+                .iter()
+                .map(|b| b.c[2] + b.r)
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
+    if !(zmax > zmin) {
+        return 0.0;
+    }
+    let mut cuts = breakpoints(balls, poly);
+    cuts.push(zmin);
+    cuts.push(zmax);
+    cuts.retain(|z| z.is_finite() && *z >= zmin && *z <= zmax);
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let (mut xlo, mut xhi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut ylo, mut yhi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in &poly.vertices {
+        xlo = f64::min(xlo, v[0]);
+        xhi = f64::max(xhi, v[0]);
+        ylo = f64::min(ylo, v[1]);
+        yhi = f64::max(yhi, v[1]);
+    }
+    let pad = 0.01 * (xhi - xlo + yhi - ylo) + f64::MIN_POSITIVE;
+    let square = [
+        [xlo - pad, ylo - pad],
+        [xhi + pad, ylo - pad],
+        [xhi + pad, yhi + pad],
+        [xlo - pad, yhi + pad],
+    ];
+    let area = |z: f64| slice_area(balls, poly, &square, z);
+    let scale3 = (xhi - xlo) * (yhi - ylo) * (zmax - zmin);
+    let tol = 1e-13 * scale3;
+    cuts.windows(2)
+        .map(|w| adaptive(&area, w[0], w[1], tol * (w[1] - w[0]) / (zmax - zmin), 0))
+        .sum()
+}
+
+/// Heights where the slices change topology.
+fn breakpoints(balls: &[Ball], poly: &Polyhedron) -> Vec<f64> {
+    let mut z: Vec<f64> = poly.vertices.iter().map(|v| v[2]).collect();
+    let circle_extremes = |z: &mut Vec<f64>, m: &Vec3, a: f64, n: &Vec3| {
+        let s = (1.0 - n[2] * n[2]).max(0.0).sqrt();
+        z.push(m[2] - a * s);
+        z.push(m[2] + a * s);
+    };
+    for (i, b) in balls.iter().enumerate() {
+        z.push(b.c[2] - b.r);
+        z.push(b.c[2] + b.r);
+        for f in &poly.faces {
+            let h = dot(&f.n, &b.c) - f.d;
+            if h.abs() < b.r {
+                let m = sub(&b.c, &scale(&f.n, h));
+                circle_extremes(&mut z, &m, (b.r * b.r - h * h).sqrt(), &f.n);
+            }
+        }
+        for bj in &balls[i + 1..] {
+            let ax = sub(&bj.c, &b.c);
+            let d = norm(&ax);
+            if d < b.r + bj.r && d > (b.r - bj.r).abs() {
+                let x1 = (d * d + b.r * b.r - bj.r * bj.r) / (2.0 * d);
+                let u = scale(&ax, 1.0 / d);
+                let m = add(&b.c, &scale(&u, x1));
+                circle_extremes(&mut z, &m, (b.r * b.r - x1 * x1).max(0.0).sqrt(), &u);
+            }
+        }
+    }
+    // edges: vertex pairs sharing two faces
+    let on_face =
+        |v: &Vec3, f: &Face| (dot(&f.n, v) - f.d).abs() <= 1e-12 * (1.0 + f.d.abs() + norm(v));
+    for (i, p) in poly.vertices.iter().enumerate() {
+        for q in &poly.vertices[i + 1..] {
+            let shared = poly
+                .faces
+                .iter()
+                .filter(|f| on_face(p, f) && on_face(q, f))
+                .count();
+            if shared < 2 {
+                continue;
+            }
+            let e = sub(q, p);
+            let aa = dot(&e, &e);
+            if aa == 0.0 {
+                continue;
+            }
+            for b in balls {
+                let w = sub(p, &b.c);
+                let bb = dot(&w, &e);
+                let cc = dot(&w, &w) - b.r * b.r;
+                let disc = bb * bb - aa * cc;
+                if disc > 0.0 {
+                    let s = disc.sqrt();
+                    for t in [(-bb - s) / aa, (-bb + s) / aa] {
+                        if (0.0..=1.0).contains(&t) {
+                            z.push(p[2] + t * e[2]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    z
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n, to machine precision).
+fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let dx = p1 / dp;
+            x -= dx;
+            if dx.abs() < 1e-16 {
+                break;
+            }
+        }
+        out.push((x, 2.0 / ((1.0 - x * x) * dp * dp)));
+    }
+    out
+}
+
+fn rules() -> &'static (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    static RULES: OnceLock<(Vec<(f64, f64)>, Vec<(f64, f64)>)> = OnceLock::new();
+    RULES.get_or_init(|| (gauss_legendre(8), gauss_legendre(16)))
+}
+
+/// ∫ₐᵇ f by 8- and 16-point Gauss–Legendre, bisected until they agree to `tol`.
+fn adaptive(f: &dyn Fn(f64) -> f64, a: f64, b: f64, tol: f64, depth: u32) -> f64 {
+    if !(b > a) {
+        return 0.0;
+    }
+    let (g8, g16) = rules();
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut peak = 0.0f64;
+    let mut q = |rule: &[(f64, f64)]| {
+        rule.iter()
+            .map(|(x, w)| {
+                let y = f(mid + half * x);
+                peak = peak.max(y.abs());
+                w * y
+            })
+            .sum::<f64>()
+            * half
+    };
+    let (lo, hi) = (q(g8), q(g16));
+    // converged, or down to the rounding of the slice areas (their terms are ~L², summed)
+    let noise = 1e-13 * peak * (b - a);
+    if (hi - lo).abs() <= tol.max(noise) || depth >= 30 {
+        return hi;
+    }
+    adaptive(f, a, mid, 0.5 * tol, depth + 1) + adaptive(f, mid, b, 0.5 * tol, depth + 1)
+}
+
+type P2 = [f64; 2];
+
+/// The convex polygon P ∩ {z}, counter-clockwise (empty when the slice misses P).
+fn slice_polygon(poly: &Polyhedron, square: &[P2; 4], z: f64) -> Vec<P2> {
+    let mut pts: Vec<P2> = square.to_vec();
+    for f in &poly.faces {
+        // n_x x + n_y y ≤ d − n_z z
+        let (a, b, c) = (f.n[0], f.n[1], f.d - f.n[2] * z);
+        if a == 0.0 && b == 0.0 {
+            if c < 0.0 {
+                return Vec::new();
+            }
+            continue;
+        }
+        let val = |p: &P2| c - (a * p[0] + b * p[1]);
+        let mut next = Vec::with_capacity(pts.len() + 1);
+        for k in 0..pts.len() {
+            let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
+            let (vp, vq) = (val(&p), val(&q));
+            if vp >= 0.0 {
+                next.push(p);
+            }
+            if (vp >= 0.0) != (vq >= 0.0) {
+                let t = vp / (vp - vq);
+                next.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+            }
+        }
+        pts = next;
+        if pts.len() < 3 {
+            return Vec::new();
+        }
+    }
+    pts
+}
+
+fn slice_area(balls: &[Ball], poly: &Polyhedron, square: &[P2; 4], z: f64) -> f64 {
+    let q = slice_polygon(poly, square, z);
+    if q.len() < 3 {
+        return 0.0;
+    }
+    let discs: Vec<(P2, f64)> = balls
+        .iter()
+        .filter_map(|b| {
+            let dz = z - b.c[2];
+            let rho2 = (b.r - dz) * (b.r + dz);
+            (rho2 > 0.0).then(|| ([b.c[0], b.c[1]], rho2.sqrt()))
+        })
+        .collect();
+    if discs.is_empty() {
+        return 0.0;
+    }
+    union_discs_in_polygon(&discs, &q)
+}
+
+/// Area of (∪ discs) ∩ Q, Q convex and counter-clockwise, by Green's theorem over the
+/// boundary: arcs of each circle inside Q and outside the other discs, pieces of Q's edges
+/// inside some disc, each contributing ½∮(x dy − y dx) (about Q's first vertex).
+pub fn union_discs_in_polygon(discs: &[(P2, f64)], q: &[P2]) -> f64 {
+    let o = q[0];
+    let q: Vec<P2> = q.iter().map(|p| [p[0] - o[0], p[1] - o[1]]).collect();
+    let discs: Vec<(P2, f64)> = discs
+        .iter()
+        .map(|(c, r)| ([c[0] - o[0], c[1] - o[1]], *r))
+        .collect();
+    let nq = q.len();
+    let inside_q = |p: &P2| {
+        (0..nq).all(|k| {
+            let (a, b) = (q[k], q[(k + 1) % nq]);
+            (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
+        })
+    };
+    let in_disc = |p: &P2, (c, r): &(P2, f64)| {
+        let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+        dx * dx + dy * dy < r * r
+    };
+    let mut total = 0.0;
+    // arcs
+    for (i, &(c, r)) in discs.iter().enumerate() {
+        let mut angles: Vec<f64> = Vec::new();
+        for (j, &(cj, rj)) in discs.iter().enumerate() {
+            if j == i {
+                continue;
+            }
+            let (dx, dy) = (cj[0] - c[0], cj[1] - c[1]);
+            let d = dx.hypot(dy);
+            if d < r + rj && d > (r - rj).abs() && d > 0.0 {
+                let x = (d * d + r * r - rj * rj) / (2.0 * d);
+                let h = (r * r - x * x).max(0.0).sqrt();
+                let base = dy.atan2(dx);
+                let t = h.atan2(x);
+                angles.push(base - t);
+                angles.push(base + t);
+            }
+        }
+        for k in 0..nq {
+            let (a, b) = (q[k], q[(k + 1) % nq]);
+            for s in segment_circle(&a, &b, &c, r) {
+                let p = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                angles.push((p[1] - c[1]).atan2(p[0] - c[0]));
+            }
+        }
+        let tau = 2.0 * PI;
+        let mut angles: Vec<f64> = angles.into_iter().map(|t| t.rem_euclid(tau)).collect();
+        angles.sort_by(f64::total_cmp);
+        if angles.is_empty() {
+            angles.push(0.0);
+        }
+        for k in 0..angles.len() {
+            let t1 = angles[k];
+            let t2 = if k + 1 < angles.len() {
+                angles[k + 1]
+            } else {
+                angles[0] + tau
+            };
+            if !(t2 > t1) {
+                continue;
+            }
+            let tm = 0.5 * (t1 + t2);
+            let pm = [c[0] + r * tm.cos(), c[1] + r * tm.sin()];
+            if !inside_q(&pm)
+                || discs
+                    .iter()
+                    .enumerate()
+                    .any(|(j, dj)| j != i && in_disc(&pm, dj))
+            {
+                continue;
+            }
+            total += 0.5
+                * (r * r * (t2 - t1) + c[0] * r * (t2.sin() - t1.sin())
+                    - c[1] * r * (t2.cos() - t1.cos()));
+        }
+    }
+    // polygon edges
+    for k in 0..nq {
+        let (a, b) = (q[k], q[(k + 1) % nq]);
+        let mut s: Vec<f64> = vec![0.0, 1.0];
+        for &(c, r) in &discs {
+            s.extend(segment_circle(&a, &b, &c, r));
+        }
+        s.sort_by(f64::total_cmp);
+        for w in s.windows(2) {
+            if !(w[1] > w[0]) {
+                continue;
+            }
+            let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            let pm = at(0.5 * (w[0] + w[1]));
+            if discs.iter().any(|d| in_disc(&pm, d)) {
+                let (p1, p2) = (at(w[0]), at(w[1]));
+                total += 0.5 * (p1[0] * p2[1] - p2[0] * p1[1]);
+            }
+        }
+    }
+    total
+}
+
+/// Parameters s ∈ (0, 1) where the segment a→b crosses the circle (c, r).
+fn segment_circle(a: &P2, b: &P2, c: &P2, r: f64) -> Vec<f64> {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let w = [a[0] - c[0], a[1] - c[1]];
+    let aa = e[0] * e[0] + e[1] * e[1];
+    if aa == 0.0 {
+        return Vec::new();
+    }
+    let bb = w[0] * e[0] + w[1] * e[1];
+    let cc = w[0] * w[0] + w[1] * w[1] - r * r;
+    let disc = bb * bb - aa * cc;
+    if !(disc > 0.0) {
+        return Vec::new();
+    }
+    let sq = disc.sqrt();
+    // cancellation-free roots
+    let qq = -(bb + bb.signum() * sq);
+    let mut out = Vec::with_capacity(2);
+    let roots = if qq == 0.0 {
+        [0.0, 0.0]
+    } else {
+        [qq / aa, cc / qq]
+    };
+    for t in roots {
+        if t > 0.0 && t < 1.0 {
+            out.push(t);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn disc_in_polygon_areas() {
+        let sq = [[-2.0, -2.0], [2.0, -2.0], [2.0, 2.0], [-2.0, 2.0]];
+        // a disc inside
+        assert_relative_eq!(
+            union_discs_in_polygon(&[([0.0, 0.0], 1.0)], &sq),
+            PI,
+            max_relative = 1e-15
+        );
+        // half a disc: centre on an edge
+        let half = [[0.0, -2.0], [2.0, -2.0], [2.0, 2.0], [0.0, 2.0]];
+        assert_relative_eq!(
+            union_discs_in_polygon(&[([0.0, 0.0], 1.0)], &half),
+            PI / 2.0,
+            max_relative = 1e-15
+        );
+        // a disc covering the polygon
+        assert_relative_eq!(
+            union_discs_in_polygon(&[([0.0, 0.0], 10.0)], &sq),
+            16.0,
+            max_relative = 1e-15
+        );
+        // two overlapping unit discs at distance 1: 2π − lens, lens = 2π/3 − √3/2
+        let lens = 2.0 * PI / 3.0 - 3f64.sqrt() / 2.0;
+        assert_relative_eq!(
+            union_discs_in_polygon(&[([-0.5, 0.0], 1.0), ([0.5, 0.0], 1.0)], &sq),
+            2.0 * PI - lens,
+            max_relative = 1e-14
+        );
+    }
+
+    #[test]
+    fn gauss_legendre_integrates_polynomials() {
+        for n in [8, 16] {
+            let r = gauss_legendre(n);
+            let s: f64 = r.iter().map(|(x, w)| w * x.powi(2 * n as i32 - 2)).sum();
+            assert_relative_eq!(s, 2.0 / (2 * n - 1) as f64, max_relative = 1e-14);
+        }
+    }
+
+    #[test]
+    fn lens_of_equal_spheres() {
+        // two unit spheres at distance 1: 5π/12
+        assert_relative_eq!(
+            lens_volume(1.0, 1.0, 1.0),
+            5.0 * PI / 12.0,
+            max_relative = 1e-15
+        );
+    }
+}
