@@ -14,9 +14,10 @@
 //! sectors formula). Where an overlapping pair's lens is clear of every face not through the
 //! edge cᵢcⱼ, Bᵢ ∩ Bⱼ ∩ P is the lens cut by the dihedral wedge of that edge, and since the lens
 //! is a solid of revolution about the edge, its volume is vol(lens)·θ/2π (θ the dihedral angle).
-//! When every sphere and lens is clear that way and no three spheres overlap pairwise, this
-//! closed form is the exact answer ([`UnionPath::Closed`]). Otherwise (a sphere reaching
-//! through a face, a lens cut by a face, three mutually overlapping spheres, a sphere inside
+//! When every sphere and lens is clear that way and no three spheres have a common point, this
+//! closed form is the exact answer ([`UnionPath::Closed`]; three pairwise overlapping spheres
+//! have no common point when one pair's lens misses the third). Otherwise (a sphere reaching
+//! through a face, a lens cut by a face, three spheres with a common point, a sphere inside
 //! another) the volume is integrated over slices ([`UnionPath::Slices`]): the area of the union
 //! of discs inside the convex polygon P ∩ {z} is exact (Green's theorem over its boundary,
 //! circular arcs and polygon segments), and the slice areas are integrated in z by adaptive
@@ -281,6 +282,8 @@ fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
             }
         }
     }
+    // the lens of each overlapping pair lies in the ball (m, reach)
+    let mut lens_ball = [[None::<(Vec3, f64)>; 4]; 4];
     let mut overlap = [[false; 4]; 4];
     let mut total = 0.0;
     let mut lenses = 0;
@@ -312,6 +315,7 @@ fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
                     return None;
                 }
             }
+            lens_ball[i][j] = Some((m, reach));
             let (n1, n2) = (edge[0].n, edge[1].n);
             let theta = PI - norm(&cross(&n1, &n2)).atan2(dot(&n1, &n2));
             total += lens_volume(bi.r, bj.r, d) * theta / (2.0 * PI);
@@ -322,7 +326,15 @@ fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
         for j in i + 1..n {
             for k in j + 1..n {
                 if overlap[i][j] && overlap[j][k] && overlap[i][k] {
-                    return None;
+                    // the three balls meet only if each lens meets the third ball
+                    let misses = |(a, b, c): (usize, usize, usize)| {
+                        lens_ball[a][b].is_some_and(|(m, reach)| {
+                            norm(&sub(&m, &balls[c].c)) >= reach + balls[c].r
+                        })
+                    };
+                    if !(misses((i, j, k)) || misses((i, k, j)) || misses((j, k, i))) {
+                        return None;
+                    }
                 }
             }
         }
