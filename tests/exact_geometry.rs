@@ -3,6 +3,8 @@
 //! Monte-Carlo estimate; translation invariance; the yade profile's precision warning; no
 //! negative void volume on wide radius ratios, overlaps and lattices, numbering-independent.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::time::Instant;
 use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact};
 use twophase::geometry::union_volume::{union_volume, union_volume_by_slices, UnionPath};

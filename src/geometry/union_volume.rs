@@ -27,6 +27,9 @@
 //!
 //! Nothing here knows about networks or Yade; the input is centred on the spheres' mean.
 
+// `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::cell_volume::solid_volume_exact;
 use super::vec3::{add, cross, dot, norm, scale, sub, Vec3};
 use super::CellVertex;
@@ -509,8 +512,11 @@ fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
     out
 }
 
-fn rules() -> &'static (Vec<(f64, f64)>, Vec<(f64, f64)>) {
-    static RULES: OnceLock<(Vec<(f64, f64)>, Vec<(f64, f64)>)> = OnceLock::new();
+/// Nodes and weights of a quadrature rule.
+type Rule = Vec<(f64, f64)>;
+
+fn rules() -> &'static (Rule, Rule) {
+    static RULES: OnceLock<(Rule, Rule)> = OnceLock::new();
     RULES.get_or_init(|| (gauss_legendre(8), gauss_legendre(16)))
 }
 
