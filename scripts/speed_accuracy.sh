@@ -11,6 +11,7 @@
 #   Yade's protocol takes ~5 min there per run);
 #   the REV ladder: twophase pack N = 1k, 5k, 20k, 40k × seeds 1, 2, 3, drained rigid.
 # STUDY_QUICK=1 runs the n1000 drainage studies only (a minute; for trying the script).
+# Every study starts afresh; STUDY_RESUME=1 keeps the finished runs of an interrupted one.
 set -eu
 OUT=${1:-target/study}
 BIN=${BIN:-target/release/twophase}
@@ -26,6 +27,9 @@ study() {
   name=$1 title=$2 scene=$3
   shift 3
   echo "== $name: $title" >&2
+  # a study resumes the finished runs it finds: only with STUDY_RESUME=1, since runs of
+  # another build would be mixed in silently
+  if [ "${STUDY_RESUME:-0}" = 0 ]; then rm -rf "${OUT:?}/$name"; fi
   "$BIN" study "$scene" --out "$OUT/$name" --jobs "$JOBS" "$@"
   printf '%s\t%s\t%s\n' "$name" "$title" "$*" >> "$LIST"
 }
