@@ -5,11 +5,13 @@
 
 #![allow(clippy::needless_range_loop)]
 
+#[path = "common/pore_sets.rs"]
+mod pore_sets;
 use std::time::Instant;
 use twophase::geometry::cell_volume::{cell_volume, solid_volume_exact};
 use twophase::geometry::union_volume::{union_volume, union_volume_by_slices, UnionPath};
 use twophase::geometry::CellVertex;
-use twophase::packing::{Aabb, Packing};
+use twophase::packing::Aabb;
 use twophase::profile::WallVolumeConstants;
 use twophase::walls::WallSpheres;
 
@@ -386,17 +388,6 @@ fn cell_polyhedron_matches_the_cell_volume() {
     }
 }
 
-#[allow(dead_code)]
-fn packing(spheres: &[([f64; 3], f64)]) -> Packing {
-    Packing::new(
-        spheres
-            .iter()
-            .map(|(c, _)| nalgebra::Vector3::from(*c))
-            .collect(),
-        spheres.iter().map(|(_, r)| *r).collect(),
-    )
-}
-
 #[test]
 fn n1000_union_volumes_time_and_paths() {
     use twophase::network::{build_network, ReservoirFaces};
@@ -480,23 +471,7 @@ mod networks {
         )
         .unwrap();
         let ev = d.events.unwrap();
-        let n = p.len() as u32;
-        let mut v: Vec<_> = (0..net.n_pores())
-            .map(|c| {
-                let mut k = net.pore_vertices[c];
-                if let Some(perm) = perm {
-                    for x in &mut k {
-                        if *x < n {
-                            *x = perm[*x as usize] as u32;
-                        }
-                    }
-                }
-                k.sort_unstable();
-                (k, ev.invasion_event[c] >= 0, ev.trapped[c].is_some())
-            })
-            .collect();
-        v.sort();
-        v
+        crate::pore_sets::keyed_pore_sets(&net, &ev, p.len(), perm)
     }
 
     fn permuted(p: &Packing, seed: u64) -> (Packing, Vec<usize>) {

@@ -2,6 +2,8 @@
 //! silent nonsense give a clear error or a finite answer, and the exact profile's drainage does
 //! not depend on how the spheres are numbered or on the scale.
 
+#[path = "common/pore_sets.rs"]
+mod pore_sets;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use twophase::drainage::*;
@@ -120,23 +122,7 @@ fn exact_states(p: &Packing, perm: Option<&[usize]>) -> Vec<([u32; 4], bool, boo
     )
     .unwrap();
     let ev = d.events.unwrap();
-    let n = p.len() as u32;
-    let mut v: Vec<([u32; 4], bool, bool)> = (0..net.n_pores())
-        .map(|c| {
-            let mut k = net.pore_vertices[c];
-            if let Some(perm) = perm {
-                for x in &mut k {
-                    if *x < n {
-                        *x = perm[*x as usize] as u32;
-                    }
-                }
-            }
-            k.sort_unstable();
-            (k, ev.invasion_event[c] >= 0, ev.trapped[c].is_some())
-        })
-        .collect();
-    v.sort();
-    v
+    crate::pore_sets::keyed_pore_sets(&net, &ev, p.len(), perm)
 }
 
 #[test]

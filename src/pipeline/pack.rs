@@ -39,6 +39,18 @@ fn check_outputs(out: &Path, report: &Path) -> Result<(), JobError> {
             why: "is a directory; --out names the packing file to write".into(),
         });
     }
+    // a path under a file can never be written: say so before the compaction, not after
+    let blocked = out
+        .ancestors()
+        .skip(1)
+        .find(|a| a.exists())
+        .is_some_and(|a| !a.is_dir());
+    if blocked {
+        return Err(JobError::Write(crate::output::WriteError::Io {
+            path: out.to_path_buf(),
+            source: std::io::Error::from_raw_os_error(20), // ENOTDIR
+        }));
+    }
     if report.exists() {
         let stage = std::fs::read_to_string(report)
             .ok()
