@@ -77,6 +77,16 @@ def advice(name, title):
             f", {int(num(r['dem_iterations'])):,} DEM iterations" if r["dem_iterations"] else ""
         )
         head = f"- {title}, `{profile}` profile: "
+        metrics = [m for m, *_ in TARGETS] + ["final_sw_abs"]
+        same = all(
+            (num(r.get(m)) or 0.0) == 0.0 for r in mine for m in metrics
+        ) and len({r["dem_iterations"] for r in mine}) == 1
+        if same and len(mine) > 1:
+            lines.append(
+                head + f"every value of `{mine[0]['knob']}` gives the reference's results "
+                "(not read under this profile's settings, or never binding)."
+            )
+            continue
         if numeric:
             for metric, bound, ask, only_coupled in TARGETS:
                 if only_coupled and not coupled:
