@@ -33,7 +33,7 @@ print()
 print("twophase study, default scene, 6 check_interval + 6 schedule.step, both profiles, --jobs 2")
 print("%-62s %12s" % ("whole study (target <= 180 s)", "%.1f s" % (end - start)))
 if over:
-    print("%-62s %12s" % ("overhead per run: mean (target <= 5 %%)", "%.1f %%" % (100 * sum(over) / len(over))))
+    print("%-62s %12s" % ("overhead per run: mean (target <= 5 %)", "%.1f %%" % (100 * sum(over) / len(over))))
     print("%-62s %12s" % ("overhead per run: largest", "%.1f %%" % (100 * max(over))))
 EOF
 cat target/bench/rows-study.txt
