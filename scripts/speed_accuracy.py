@@ -76,7 +76,7 @@ def advice(name, title):
         cost = lambda r: f"{num(r['wall_s']):.2f} s" + (
             f", {int(num(r['dem_iterations'])):,} DEM iterations" if r["dem_iterations"] else ""
         )
-        head = f"- {title}, `{profile}` profile: "
+        head = f"- {title}, " + (f"`{profile}` profile: " if profile else "the scene's profile: ")
         metrics = [m for m, *_ in TARGETS] + ["final_sw_abs"]
         same = all(
             (num(r.get(m)) or 0.0) == 0.0 for r in mine for m in metrics
@@ -136,6 +136,15 @@ cpu = next(
     (l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?"
 )
 adv = [l for name, title, _ in studies for l in advice(name, title)]
+# the commits the studies were run at (each study.md names its own)
+made_at = {}
+for name, _, _ in studies:
+    m = re.search(r"\(commit ([^)]*)\)", open(os.path.join(out, name, "study.md")).read())
+    made_at.setdefault(m.group(1) if m else "not recorded", []).append(name)
+if len(made_at) > 1:
+    commit = "; ".join(
+        f"{c} ({', '.join(ns) if len(ns) < 4 else f'{len(ns)} studies'})" for c, ns in made_at.items()
+    )
 
 md = [
     "# Speed against accuracy, knob by knob",
