@@ -427,7 +427,6 @@ fn n1000_union_volumes_time_and_paths() {
 
 mod networks {
     use super::Rng;
-    use twophase::drainage::*;
     use twophase::network::{build_network, ReservoirFaces};
     use twophase::packing::{read_packing, Packing};
     use twophase::profile::Profile;
@@ -461,17 +460,7 @@ mod networks {
             );
             assert!(net.pore_body_radius[c].is_finite(), "pore {c}");
         }
-        let input = net.drainage_input(10.0, true);
-        let d = drain(
-            &input,
-            &opts.drainage,
-            Rules::YADE,
-            None,
-            Normalisation::default(),
-        )
-        .unwrap();
-        let ev = d.events.unwrap();
-        crate::pore_sets::keyed_pore_sets(&net, &ev, p.len(), perm)
+        crate::pore_sets::drained_pore_sets(&net, &opts, p.len(), perm)
     }
 
     fn permuted(p: &Packing, seed: u64) -> (Packing, Vec<usize>) {

@@ -112,17 +112,7 @@ fn no_pore_in_the_saturation_is_an_error_not_nan() {
 fn exact_states(p: &Packing, perm: Option<&[usize]>) -> Vec<([u32; 4], bool, bool)> {
     let opts = Profile::Exact.options();
     let net = build_network(p, None, &opts.network, ReservoirFaces::default(), true).unwrap();
-    let input = net.drainage_input(10.0, true);
-    let d = drain(
-        &input,
-        &opts.drainage,
-        Rules::YADE,
-        None,
-        Normalisation::default(),
-    )
-    .unwrap();
-    let ev = d.events.unwrap();
-    crate::pore_sets::keyed_pore_sets(&net, &ev, p.len(), perm)
+    crate::pore_sets::drained_pore_sets(&net, &opts, p.len(), perm)
 }
 
 #[test]

@@ -8,6 +8,16 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+/// The series colours of every chart (matplotlib's first six).
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+];
+
 /// Why a figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -167,12 +177,8 @@ where
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 20))
         .draw()?;
-    let palette = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-    ];
+    // the curve figures cycle through the first four (their colours since the first figures)
+    let palette = &PALETTE[..4];
     for (i, c) in fig.curves.iter().enumerate() {
         let color = palette[i % palette.len()];
         let pts: Vec<(f64, f64)> = c
@@ -584,14 +590,7 @@ where
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
         .draw()?;
-    let palette = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-        RGBColor(255, 127, 14),
-        RGBColor(140, 86, 75),
-    ];
+    let palette = &PALETTE;
     for (i, (s, pts)) in panel.series.iter().zip(&logs).enumerate() {
         if pts.is_empty() {
             continue; // nothing drawable (e.g. the reference, at zero error)
