@@ -142,10 +142,10 @@ pub enum VoidVolumeMethod {
     Sectors,
     /// Cell volume minus the exact volume of the union of the vertex spheres' pieces inside
     /// the cell (walls as planes; `geometry::union_volume`): never negative, lenses counted
-    /// once. Reads neither `solid_volume` nor (for the cell volume) anything but 1/3.
-    /// Opt-in for now, in both profiles: the cells that need the slice integration (405 of
-    /// 5,600 on n1000) make the network ~30× slower (2.9 s against 0.1 s on n1000), which a
-    /// coupled run pays at every rebuild (docs/exact-geometry.md).
+    /// once, a sphere reaching through a face cut by it. Reads neither `solid_volume` nor (for
+    /// the cell volume) anything but 1/3. The exact profile's default: in closed form on every
+    /// cell but those where three spheres share a point (integrated over slices: 0 of 5,600
+    /// cells on n1000, 0 of 239,143 on bench40k; docs/exact-geometry.md).
     ExactUnion,
 }
 
@@ -186,7 +186,7 @@ impl NetworkOptions {
                 wall_volume_constants: WallVolumeConstants::Exact,
                 solid_volume: SolidVolumeMethod::WallPlanes,
                 coordinates: Coordinates::BoxCentred,
-                void_volume: VoidVolumeMethod::Sectors,
+                void_volume: VoidVolumeMethod::ExactUnion,
             },
         }
     }

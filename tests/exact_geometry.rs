@@ -230,10 +230,12 @@ fn union_volume_agrees_with_monte_carlo_and_never_exceeds_the_cell() {
     let mut rng = Rng(2026);
     let cells = random_cells(&mut rng, 48);
     let mut paths = [0usize; 3];
+    let mut cut = 0;
     let mut worst = 0.0f64;
     let t = Instant::now();
     for (k, cell) in cells.iter().enumerate() {
         let u = union_volume(cell);
+        cut += usize::from(u.path == UnionPath::Closed && u.cuts > 0);
         paths[match u.path {
             UnionPath::Closed => 0,
             UnionPath::Slices => 1,
@@ -245,14 +247,18 @@ fn union_volume_agrees_with_monte_carlo_and_never_exceeds_the_cell() {
             "cell {k}: {u:?} > {vol}"
         );
         let (mc, se) = monte_carlo(cell, 400_000, &mut rng);
-        let dev = (u.volume - mc).abs();
-        assert!(
-            dev <= 5.0 * se + 1e-9,
-            "cell {k} {cell:?}: {u:?} vs MC {mc} ± {se}"
-        );
-        worst = worst.max(dev / se.max(1e-300));
-        // the sectors formula is an upper bound only when nothing is cut and nothing overlaps
-        if u.path == UnionPath::Closed && u.lenses == 0 {
+        // both ways: the default path (here mostly the closed form) and the slices
+        let s = union_volume_by_slices(cell);
+        for (way, x) in [("default", u.volume), ("slices", s)] {
+            let dev = (x - mc).abs();
+            assert!(
+                dev <= 5.0 * se + 1e-9,
+                "cell {k} {cell:?}: {way} {x} ({u:?}) vs MC {mc} ± {se}"
+            );
+            worst = worst.max(dev / se.max(1e-300));
+        }
+        // the sectors formula is exact only when nothing is cut and nothing overlaps
+        if u.path == UnionPath::Closed && u.lenses == 0 && u.cuts == 0 {
             let sectors = solid_volume_exact(cell);
             assert!(
                 (u.volume - sectors).abs() <= 1e-14 * sectors,
@@ -261,14 +267,17 @@ fn union_volume_agrees_with_monte_carlo_and_never_exceeds_the_cell() {
         }
     }
     eprintln!(
-        "union volume, {} cells (closed {}, slices {}, empty {}): worst |exact − MC| = {worst:.2} σ; {:.2} s",
+        "union volume, {} cells (closed {} ({cut} with cuts), slices {}, empty {}): worst |exact − MC| = {worst:.2} σ; {:.2} s",
         cells.len(),
         paths[0],
         paths[1],
         paths[2],
         t.elapsed().as_secs_f64()
     );
-    assert!(paths[1] >= 10, "the slices path is exercised: {paths:?}");
+    assert!(
+        cut >= 10,
+        "the closed form's cuts are exercised: {paths:?}, {cut} with cuts"
+    );
 }
 
 #[test]
@@ -341,20 +350,22 @@ fn n1000_exact_sectors() -> (twophase::packing::Packing, twophase::network::Pore
 }
 
 #[test]
-fn slices_agree_with_a_tighter_integration() {
+fn slices_and_closed_cuts_agree_with_a_tighter_integration() {
     // The slice integration (1e-13 of the bounding box, at most MAX_SLICE_AREAS areas) against
-    // the same slices integrated to 1e-16 with a budget 50 times larger: random cells and every
-    // sixth n1000 cell that needs slices, to 1e-12 of the cell.
+    // the same slices integrated to 1e-16 with a budget 50 times larger, on random cells and on
+    // every sixth n1000 cell where a sphere reaches through a face or a face cuts a lens (the
+    // cells that needed slices before the closed form cut them): both the default slices and
+    // the closed form to 1e-12 of the cell.
     use twophase::geometry::union_volume::MAX_SLICE_AREAS;
     let (p, net) = n1000_exact_sectors();
     let mut cells: Vec<[CellVertex; 4]> = (0..net.n_pores())
         .map(|c| net.cell_vertices(&p, c))
-        .filter(|v| union_volume(v).path == UnionPath::Slices)
+        .filter(|v| union_volume(v).cuts > 0)
         .step_by(6)
         .collect();
     let from_n1000 = cells.len();
     cells.extend(random_cells(&mut Rng(7), 40));
-    let mut worst = 0.0f64;
+    let (mut worst, mut worst_closed, mut closed) = (0.0f64, 0.0f64, 0);
     let t = Instant::now();
     for cell in &cells {
         let vol = cell_volume(cell, WallVolumeConstants::Exact).abs();
@@ -363,13 +374,27 @@ fn slices_agree_with_a_tighter_integration() {
         let dev = (s - tight).abs() / vol;
         assert!(dev <= 1e-12, "{cell:?}: {s} vs {tight} (cell {vol})");
         worst = worst.max(dev);
+        let u = union_volume(cell);
+        if u.path == UnionPath::Closed && u.cuts > 0 {
+            let dev = (u.volume - tight).abs() / vol;
+            assert!(
+                dev <= 1e-12,
+                "{cell:?}: closed {u:?} vs {tight} (cell {vol})"
+            );
+            worst_closed = worst_closed.max(dev);
+            closed += 1;
+        }
     }
     eprintln!(
-        "slices vs tighter: {} cells ({from_n1000} of n1000), worst {worst:.2e} of the cell; {:.2} s",
+        "vs tighter slices: {} cells ({from_n1000} of n1000): slices worst {worst:.2e} of the cell, \
+         the closed form with cuts ({closed} cells) {worst_closed:.2e}; {:.2} s",
         cells.len(),
         t.elapsed().as_secs_f64()
     );
-    assert!(from_n1000 > 50, "{from_n1000}");
+    assert!(
+        from_n1000 > 50 && closed > from_n1000,
+        "{from_n1000} {closed}"
+    );
 }
 
 #[test]
@@ -591,54 +616,48 @@ mod networks {
     fn wide_radius_ratios_and_overlaps_give_no_negative_void_volume() {
         use twophase::profile::VoidVolumeMethod;
         let exact = Profile::Exact.options();
-        assert_eq!(exact.network.void_volume, VoidVolumeMethod::Sectors);
-        let mut union = exact;
-        union.network.void_volume = VoidVolumeMethod::ExactUnion;
+        assert_eq!(exact.network.void_volume, VoidVolumeMethod::ExactUnion);
+        let mut sectors = exact;
+        sectors.network.void_volume = VoidVolumeMethod::Sectors;
         let mut sectors_negative = Vec::new();
         for (ratio, n_small) in [(5.0, 300), (50.0, 400)] {
             let p = bidisperse(20, n_small, 1.0 / ratio, 7.0, 3);
-            // the exact profile (its default `sectors` void volume): numbering-independent
-            let base = exact_states_with(&p, None, exact, true);
+            // the exact profile (`exact-union`): no negative void volume (asserted by
+            // exact_states_with), numbering-independent
+            let t = std::time::Instant::now();
+            let base = exact_states_with(&p, None, exact, false);
+            eprintln!("exact, ratio {ratio}: {:.1} s", t.elapsed().as_secs_f64());
             let (q, perm) = permuted(&p, 11);
             assert_eq!(
-                exact_states_with(&q, Some(&perm), exact, true),
+                exact_states_with(&q, Some(&perm), exact, false),
                 base,
                 "ratio {ratio}: numbering"
             );
-            let net =
-                build_network(&p, None, &exact.network, ReservoirFaces::default(), false).unwrap();
+            // the sectors formula: numbering-independent too, but negative where a big sphere
+            // reaches through the face of a small sphere's cell
+            let base = exact_states_with(&p, None, sectors, true);
+            assert_eq!(
+                exact_states_with(&q, Some(&perm), sectors, true),
+                base,
+                "sectors, ratio {ratio}: numbering"
+            );
+            let net = build_network(&p, None, &sectors.network, ReservoirFaces::default(), false)
+                .unwrap();
             sectors_negative.push(net.checks(&p).negative_void_volume);
         }
-        // the sectors formula goes negative where a big sphere reaches through the face of a
-        // small sphere's cell (ratio 50: 7 pores, most negative -0.035); `exact-union` gives
-        // none (asserted by exact_states_with), numbering-independent
+        // ratio 50: 7 pores, most negative -0.035
         eprintln!("sectors: negative void volumes at ratios 5, 50: {sectors_negative:?}");
         assert!(sectors_negative[1] > 0, "{sectors_negative:?}");
-        for (ratio, n_small) in [(5.0, 300), (50.0, 400)] {
-            let p = bidisperse(20, n_small, 1.0 / ratio, 7.0, 3);
-            let t = std::time::Instant::now();
-            let base = exact_states_with(&p, None, union, false);
-            eprintln!(
-                "exact-union, ratio {ratio}: {:.1} s",
-                t.elapsed().as_secs_f64()
-            );
-            let (q, perm) = permuted(&p, 11);
-            assert_eq!(
-                exact_states_with(&q, Some(&perm), union, false),
-                base,
-                "exact-union, ratio {ratio}: numbering"
-            );
-        }
         // 10 % and 20 % overlaps: n1000 with radii × 1.05 (as tests/extremes.rs) and × 1.1
-        // (touching pairs overlap by 0.2 r, triple overlaps; the old slice integration did not
-        // finish on two of its wall cells)
+        // (touching pairs overlap by 0.2 r, triple overlaps; the sectors give 144 negative void
+        // volumes at × 1.1)
         let (p0, _) = read_packing(&root().join("reference-data/n1000/packing.txt")).unwrap();
         for k in [1.05, 1.1] {
             let p = Packing::new(p0.centers.clone(), p0.radii.iter().map(|r| r * k).collect());
             let t = std::time::Instant::now();
-            exact_states_with(&p, None, union, false);
+            exact_states_with(&p, None, exact, false);
             eprintln!(
-                "exact-union, n1000 radii x {k}: {:.1} s",
+                "exact, n1000 radii x {k}: {:.1} s",
                 t.elapsed().as_secs_f64()
             );
         }

@@ -103,21 +103,27 @@ pub fn solid_volume_yade(v: &[CellVertex; 4]) -> f64 {
 pub fn solid_volume_exact(v: &[CellVertex; 4]) -> f64 {
     let mut total = 0.0;
     for i in 0..4 {
-        if let CellVertex::Sphere { center, radius } = v[i] {
-            let dir = |k: usize| -> Vec3 {
-                match &v[(i + k) % 4] {
-                    CellVertex::Sphere { center: c, .. } => sub(c, &center),
-                    CellVertex::Wall(w) => {
-                        let n = w.normal();
-                        [-n[0], -n[1], -n[2]]
-                    }
-                }
-            };
-            let omega = solid_angle(&dir(1), &dir(2), &dir(3));
-            total += radius * radius * radius / 3.0 * omega;
-        }
+        total += sector_exact(v, i);
     }
     total
+}
+
+/// The sector r³Ω/3 of vertex `i` of [`solid_volume_exact`] (0 for a wall).
+pub fn sector_exact(v: &[CellVertex; 4], i: usize) -> f64 {
+    let CellVertex::Sphere { center, radius } = v[i] else {
+        return 0.0;
+    };
+    let dir = |k: usize| -> Vec3 {
+        match &v[(i + k) % 4] {
+            CellVertex::Sphere { center: c, .. } => sub(c, &center),
+            CellVertex::Wall(w) => {
+                let n = w.normal();
+                [-n[0], -n[1], -n[2]]
+            }
+        }
+    };
+    let omega = solid_angle(&dir(1), &dir(2), &dir(3));
+    radius * radius * radius / 3.0 * omega
 }
 
 #[cfg(test)]

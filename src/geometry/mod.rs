@@ -6,6 +6,7 @@
 //! exact variants solve the same geometric problems directly. Nothing here knows about cells,
 //! throats or reservoirs.
 
+pub mod ball_polyhedron;
 pub mod body_radius;
 pub mod cell_volume;
 pub mod exact;

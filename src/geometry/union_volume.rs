@@ -9,16 +9,19 @@
 //! volume `cell_volume` gives.
 //!
 //! **Two ways, one answer.** By inclusion–exclusion, vol(∪Bᵢ ∩ P) = Σ vol(Bᵢ ∩ P) −
-//! Σ vol(Bᵢ ∩ Bⱼ ∩ P) + (triple terms). Where a sphere stays clear of every face of P not
-//! through its centre, Bᵢ ∩ P is the sector r³Ω/3 (Ω the solid angle of P at the centre; the
-//! sectors formula). Where an overlapping pair's lens is clear of every face not through the
+//! Σ vol(Bᵢ ∩ Bⱼ ∩ P) + (triple terms). Bᵢ ∩ P is the sector r³Ω/3 (Ω the solid angle of P at
+//! the centre) minus, for each face not through the centre that the sphere reaches through,
+//! the part of the ball beyond it seen through the face polygon (closed form:
+//! `ball_polyhedron`). Where an overlapping pair's lens is clear of every face not through the
 //! edge cᵢcⱼ, Bᵢ ∩ Bⱼ ∩ P is the lens cut by the dihedral wedge of that edge, and since the lens
-//! is a solid of revolution about the edge, its volume is vol(lens)·θ/2π (θ the dihedral angle).
-//! When every sphere and lens is clear that way and no three spheres have a common point, this
-//! closed form is the exact answer ([`UnionPath::Closed`]; three pairwise overlapping spheres
-//! have no common point when one pair's lens misses the third). Otherwise (a sphere reaching
-//! through a face, a lens cut by a face, three spheres with a common point, a sphere inside
-//! another) the volume is integrated over slices ([`UnionPath::Slices`]): the area of the union
+//! is a solid of revolution about the edge, its volume is vol(lens)·θ/2π (θ the dihedral angle);
+//! where a face cuts the lens, it is (Bᵢ ∩ P ∩ Πⱼ) + (Bⱼ ∩ P ∩ Πᵢ), Πⱼ the side of the pair's
+//! radical plane towards cⱼ (there Bᵢ lies in Bⱼ), each a ball in a convex polyhedron
+//! (`ball_polyhedron`). When no three spheres have a common point, this closed form is the
+//! exact answer ([`UnionPath::Closed`]; three pairwise overlapping spheres have no common point
+//! when one pair's lens misses the third). Otherwise (three spheres with a common point, a
+//! sphere inside another, a centre on a face it is not a vertex of) the volume is integrated
+//! over slices ([`UnionPath::Slices`]): the area of the union
 //! of discs inside the convex polygon P ∩ {z} is exact (Green's theorem over its boundary,
 //! circular arcs and polygon segments), and the slice areas are integrated in z between the
 //! heights where the slices change (poles; the polyhedron's vertices; the z-extremes of the
@@ -37,7 +40,8 @@
 // `!(x > t)` is used on purpose: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::cell_volume::solid_volume_exact;
+use super::ball_polyhedron::{ball_in_polyhedron, clip, PlanePolygon};
+use super::cell_volume::sector_exact;
 use super::vec3::{add, cross, dot, norm, scale, sub, Vec3};
 use super::CellVertex;
 use std::f64::consts::PI;
@@ -61,6 +65,9 @@ pub struct UnionVolume {
     pub path: UnionPath,
     /// Overlapping vertex pairs whose lens was subtracted once.
     pub lenses: u8,
+    /// In the closed form: the spheres' crossings of faces not through their centres and the
+    /// lenses a face cuts (the pieces `ball_polyhedron` computes); 0 on the other paths.
+    pub cuts: u8,
 }
 
 /// A face of the polyhedron: the half-space n·x ≤ d (n the unit outward normal) and the
@@ -77,6 +84,9 @@ struct Face {
 struct Polyhedron {
     faces: Vec<Face>,
     vertices: Vec<Vec3>,
+    /// Each face's polygon: indices into `vertices`, in order around it (by construction, so
+    /// that a flat cell's faces keep their own corners).
+    corners: Vec<Vec<usize>>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -115,6 +125,7 @@ fn axis(a: usize) -> Vec3 {
 fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron> {
     let p: Vec<Vec3> = balls.iter().map(|b| b.c).collect();
     let mut faces = Vec::new();
+    let mut corners: Vec<Vec<usize>> = Vec::new();
     let mut vertices = p.clone();
     // outward direction towards wall (axis, inward sign, plane): −inward·e
     let towards = |&(a, s, _): &(usize, f64, f64)| scale(&axis(a), -s);
@@ -135,6 +146,7 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
                 let n = cross(&sub(&p[b], &p[a]), &sub(&p[c], &p[a]));
                 let on = (1 << a) | (1 << b) | (1 << c);
                 faces.push(face(&p[a], n, &sub(&p[i], &p[a]), on)?);
+                corners.push(vec![a, b, c]);
             }
         }
         (3, 1) => {
@@ -146,10 +158,14 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
                 return None;
             }
             faces.push(face(&p[0], n, &e, 0b111)?);
+            // vertices: the centres 0, 1, 2, their feet on the wall 3, 4, 5
+            corners.push(vec![3, 4, 5]);
+            corners.push(vec![0, 1, 2]);
             for i in 0..3 {
                 let (j, k) = ((i + 1) % 3, (i + 2) % 3);
                 let n = cross(&sub(&p[j], &p[i]), &e);
                 faces.push(face(&p[i], n, &sub(&p[k], &p[i]), (1 << i) | (1 << j))?);
+                corners.push(vec![i, j, j + 3, i + 3]);
             }
             vertices.extend(p.iter().map(|x| onto(x, &w)));
         }
@@ -164,13 +180,31 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
             let end = cross(&da, &db);
             faces.push(face(&p[0], end, &e, 0b01)?);
             faces.push(face(&p[1], end, &scale(&e, -1.0), 0b10)?);
+            // vertices: the centres 0, 1; per centre s its feet on wall a (2 + 3s), on wall b
+            // (3 + 3s) and on the corner line (4 + 3s)
+            let (a, b, ab) = (
+                |s: usize| 2 + 3 * s,
+                |s: usize| 3 + 3 * s,
+                |s: usize| 4 + 3 * s,
+            );
+            corners.push(vec![a(0), a(1), ab(1), ab(0)]);
+            corners.push(vec![b(0), b(1), ab(1), ab(0)]);
+            corners.push(vec![0, 1, a(1), a(0)]);
+            corners.push(vec![0, 1, b(1), b(0)]);
+            corners.push(vec![0, a(0), ab(0), b(0)]);
+            corners.push(vec![1, a(1), ab(1), b(1)]);
             for x in &p {
                 let (a, b) = (onto(x, &wa), onto(x, &wb));
                 vertices.extend([a, b, onto(&a, &wb)]);
             }
         }
         (1, 3) => {
-            for w in walls {
+            // vertices: the box's corners, bit k of the index set where the corner is on wall k
+            for (k, w) in walls.iter().enumerate() {
+                let (u, v) = (1 << ((k + 1) % 3), 1 << ((k + 2) % 3));
+                for base in [1 << k, 0] {
+                    corners.push(vec![base, base | u, base | u | v, base | v]);
+                }
                 faces.push(wall_face(w));
                 let n = scale(&towards(w), -1.0);
                 faces.push(Face {
@@ -179,16 +213,20 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
                     on: 0b1,
                 });
             }
-            let mut corners = vec![p[0]];
+            let mut box_corners = vec![p[0]];
             for w in walls {
-                let next: Vec<Vec3> = corners.iter().map(|x| onto(x, w)).collect();
-                corners.extend(next);
+                let next: Vec<Vec3> = box_corners.iter().map(|x| onto(x, w)).collect();
+                box_corners.extend(next);
             }
-            vertices = corners;
+            vertices = box_corners;
         }
         _ => return None,
     }
-    Some(Polyhedron { faces, vertices })
+    Some(Polyhedron {
+        faces,
+        vertices,
+        corners,
+    })
 }
 
 /// The exact volume of the union of the vertex spheres' pieces inside the cell `v` (walls as
@@ -199,6 +237,7 @@ pub fn union_volume(v: &[CellVertex; 4]) -> UnionVolume {
         volume: 0.0,
         path: UnionPath::Empty,
         lenses: 0,
+        cuts: 0,
     };
     if balls.is_empty() {
         return empty;
@@ -206,8 +245,9 @@ pub fn union_volume(v: &[CellVertex; 4]) -> UnionVolume {
     let Some(poly) = polyhedron(&balls, &walls) else {
         return empty;
     };
-    if let Some((lens_volume, lenses)) = closed_form_lenses(&balls, &poly) {
-        // The sectors exactly as the sectors formula computes them.
+    if let Some(closed) = closed_form(&balls, &poly) {
+        // Each sphere's piece: the sector exactly as the sectors formula computes it, or the
+        // ball in the polyhedron where a face cuts it; minus the lenses.
         let local_cell = v.map(|x| match x {
             CellVertex::Sphere { center, radius } => CellVertex::Sphere {
                 center: sub(&center, &origin),
@@ -215,10 +255,20 @@ pub fn union_volume(v: &[CellVertex; 4]) -> UnionVolume {
             },
             w => w,
         });
+        let mut spheres = 0.0;
+        let mut k = 0;
+        for (i, x) in local_cell.iter().enumerate() {
+            if x.is_wall() {
+                continue;
+            }
+            spheres += closed.pieces[k].unwrap_or_else(|| sector_exact(&local_cell, i));
+            k += 1;
+        }
         return UnionVolume {
-            volume: solid_volume_exact(&local_cell) - lens_volume,
+            volume: spheres - closed.lenses_volume,
             path: UnionPath::Closed,
-            lenses,
+            lenses: closed.lenses,
+            cuts: closed.cuts,
         };
     }
     let lenses = overlapping_pairs(&balls);
@@ -226,6 +276,7 @@ pub fn union_volume(v: &[CellVertex; 4]) -> UnionVolume {
         volume: slice_volume(&balls, &poly),
         path: UnionPath::Slices,
         lenses,
+        cuts: 0,
     }
 }
 
@@ -291,21 +342,42 @@ fn overlapping_pairs(balls: &[Ball]) -> u8 {
 /// spheres' extents) must not leave the closed form for a crossing of a few ulps.
 const CLEAR: f64 = 1e-9;
 
-/// Σ vol(lens)·θ/2π over the overlapping pairs when the closed form holds, with their number;
-/// `None` when it does not (the volume must be integrated).
-fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
+/// The closed form's terms.
+struct Closed {
+    /// The piece in the cell of each sphere a face not through its centre cuts (`None`: the
+    /// sphere is clear of them, its piece is its sector).
+    pieces: [Option<f64>; 4],
+    /// Σ over the overlapping pairs of their lens's volume in the cell.
+    lenses_volume: f64,
+    lenses: u8,
+    /// Cut spheres and cut lenses.
+    cuts: u8,
+}
+
+/// The closed form's terms when it holds; `None` when it does not (the volume must be
+/// integrated).
+fn closed_form(balls: &[Ball], poly: &Polyhedron) -> Option<Closed> {
     let n = balls.len();
+    let mut pieces = [None; 4];
+    let mut total = 0.0;
+    let mut cuts = 0;
+    let mut polygons = None;
     for (i, b) in balls.iter().enumerate() {
-        for f in &poly.faces {
-            if f.on & (1 << i) == 0 && f.d - dot(&f.n, &b.c) < b.r * (1.0 - CLEAR) {
-                return None;
-            }
+        let reaches = poly
+            .faces
+            .iter()
+            .any(|f| f.on & (1 << i) == 0 && f.d - dot(&f.n, &b.c) < b.r * (1.0 - CLEAR));
+        if reaches {
+            // the sphere reaches through a face: its piece is the ball in the polyhedron
+            // (`ball_polyhedron`; the faces through its centre have no pyramid)
+            let faces: &Vec<PlanePolygon> = polygons.get_or_insert_with(|| face_polygons(poly));
+            pieces[i] = Some(ball_in_polyhedron(&b.c, b.r, faces));
+            cuts += 1;
         }
     }
     // the lens of each overlapping pair lies in the ball (m, reach)
     let mut lens_ball = [[None::<(Vec3, f64)>; 4]; 4];
     let mut overlap = [[false; 4]; 4];
-    let mut total = 0.0;
     let mut lenses = 0;
     for i in 0..n {
         for j in i + 1..n {
@@ -330,16 +402,43 @@ fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
             let a = (bi.r * bi.r - x1 * x1).max(0.0).sqrt();
             let reach = a.max(bi.r - x1).max(bj.r - (d - x1));
             let m = add(&bi.c, &scale(&axis, x1 / d));
-            for f in &poly.faces {
-                if f.on & both != both && f.d - dot(&f.n, &m) < reach {
-                    return None;
+            // the lens's support along a face normal: a ball's pole when the other ball holds
+            // it, else the edge of the circle
+            let support = |n: &Vec3| {
+                let pole_i = add(&bi.c, &scale(n, bi.r));
+                let pole_j = add(&bj.c, &scale(n, bj.r));
+                if norm(&sub(&pole_i, &bj.c)) <= bj.r {
+                    dot(n, &pole_i)
+                } else if norm(&sub(&pole_j, &bi.c)) <= bi.r {
+                    dot(n, &pole_j)
+                } else {
+                    let c = dot(n, &axis) / d;
+                    dot(n, &m) + a * (1.0 - c * c).max(0.0).sqrt()
                 }
-            }
+            };
             lens_ball[i][j] = Some((m, reach));
-            let (n1, n2) = (edge[0].n, edge[1].n);
-            let theta = PI - norm(&cross(&n1, &n2)).atan2(dot(&n1, &n2));
-            total += lens_volume(bi.r, bj.r, d) * theta / (2.0 * PI);
             lenses += 1;
+            let cut = poly
+                .faces
+                .iter()
+                .any(|f| f.on & both != both && !(support(&f.n) <= f.d));
+            if !cut {
+                let (n1, n2) = (edge[0].n, edge[1].n);
+                let theta = PI - norm(&cross(&n1, &n2)).atan2(dot(&n1, &n2));
+                total += lens_volume(bi.r, bj.r, d) * theta / (2.0 * PI);
+                continue;
+            }
+            // a face cuts the lens: its two halves on either side of the radical plane, each
+            // a ball inside the cell clipped by that plane
+            let faces: &Vec<PlanePolygon> = polygons.get_or_insert_with(|| face_polygons(poly));
+            let e = scale(&axis, 1.0 / d);
+            let at = dot(&e, &m);
+            let tol = 1e-10 * poly.vertices.iter().map(norm).fold(0.0, f64::max);
+            let towards_j = clip(faces, &scale(&e, -1.0), -at, tol);
+            let towards_i = clip(faces, &e, at, tol);
+            total += ball_in_polyhedron(&bi.c, bi.r, &towards_j)
+                + ball_in_polyhedron(&bj.c, bj.r, &towards_i);
+            cuts += 1;
         }
     }
     for i in 0..n {
@@ -359,7 +458,25 @@ fn closed_form_lenses(balls: &[Ball], poly: &Polyhedron) -> Option<(f64, u8)> {
             }
         }
     }
-    Some((total, lenses))
+    Some(Closed {
+        pieces,
+        lenses_volume: total,
+        lenses,
+        cuts,
+    })
+}
+
+/// The faces of `poly` as polygons (for the closed form's cut pieces).
+fn face_polygons(poly: &Polyhedron) -> Vec<PlanePolygon> {
+    poly.faces
+        .iter()
+        .zip(&poly.corners)
+        .map(|(f, c)| PlanePolygon {
+            n: f.n,
+            d: f.d,
+            vertices: c.iter().map(|&k| poly.vertices[k]).collect(),
+        })
+        .collect()
 }
 
 /// Volume of the intersection of two balls at distance `d` (|r1 − r2| < d < r1 + r2).
