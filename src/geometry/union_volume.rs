@@ -86,7 +86,20 @@ struct Polyhedron {
     vertices: Vec<Vec3>,
     /// Each face's polygon: indices into `vertices`, in order around it (by construction, so
     /// that a flat cell's faces keep their own corners).
-    corners: Vec<Vec<usize>>,
+    corners: Vec<Corners>,
+}
+
+/// A face's corners: up to four indices into the polyhedron's vertices, and how many.
+#[derive(Clone, Copy, Debug)]
+struct Corners([usize; 4], usize);
+
+impl Corners {
+    fn tri(a: usize, b: usize, c: usize) -> Self {
+        Corners([a, b, c, 0], 3)
+    }
+    fn quad(q: [usize; 4]) -> Self {
+        Corners(q, 4)
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -125,7 +138,7 @@ fn axis(a: usize) -> Vec3 {
 fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron> {
     let p: Vec<Vec3> = balls.iter().map(|b| b.c).collect();
     let mut faces = Vec::new();
-    let mut corners: Vec<Vec<usize>> = Vec::new();
+    let mut corners: Vec<Corners> = Vec::new();
     let mut vertices = p.clone();
     // outward direction towards wall (axis, inward sign, plane): −inward·e
     let towards = |&(a, s, _): &(usize, f64, f64)| scale(&axis(a), -s);
@@ -146,7 +159,7 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
                 let n = cross(&sub(&p[b], &p[a]), &sub(&p[c], &p[a]));
                 let on = (1 << a) | (1 << b) | (1 << c);
                 faces.push(face(&p[a], n, &sub(&p[i], &p[a]), on)?);
-                corners.push(vec![a, b, c]);
+                corners.push(Corners::tri(a, b, c));
             }
         }
         (3, 1) => {
@@ -159,13 +172,13 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
             }
             faces.push(face(&p[0], n, &e, 0b111)?);
             // vertices: the centres 0, 1, 2, their feet on the wall 3, 4, 5
-            corners.push(vec![3, 4, 5]);
-            corners.push(vec![0, 1, 2]);
+            corners.push(Corners::tri(3, 4, 5));
+            corners.push(Corners::tri(0, 1, 2));
             for i in 0..3 {
                 let (j, k) = ((i + 1) % 3, (i + 2) % 3);
                 let n = cross(&sub(&p[j], &p[i]), &e);
                 faces.push(face(&p[i], n, &sub(&p[k], &p[i]), (1 << i) | (1 << j))?);
-                corners.push(vec![i, j, j + 3, i + 3]);
+                corners.push(Corners::quad([i, j, j + 3, i + 3]));
             }
             vertices.extend(p.iter().map(|x| onto(x, &w)));
         }
@@ -187,12 +200,12 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
                 |s: usize| 3 + 3 * s,
                 |s: usize| 4 + 3 * s,
             );
-            corners.push(vec![a(0), a(1), ab(1), ab(0)]);
-            corners.push(vec![b(0), b(1), ab(1), ab(0)]);
-            corners.push(vec![0, 1, a(1), a(0)]);
-            corners.push(vec![0, 1, b(1), b(0)]);
-            corners.push(vec![0, a(0), ab(0), b(0)]);
-            corners.push(vec![1, a(1), ab(1), b(1)]);
+            corners.push(Corners::quad([a(0), a(1), ab(1), ab(0)]));
+            corners.push(Corners::quad([b(0), b(1), ab(1), ab(0)]));
+            corners.push(Corners::quad([0, 1, a(1), a(0)]));
+            corners.push(Corners::quad([0, 1, b(1), b(0)]));
+            corners.push(Corners::quad([0, a(0), ab(0), b(0)]));
+            corners.push(Corners::quad([1, a(1), ab(1), b(1)]));
             for x in &p {
                 let (a, b) = (onto(x, &wa), onto(x, &wb));
                 vertices.extend([a, b, onto(&a, &wb)]);
@@ -203,7 +216,7 @@ fn polyhedron(balls: &[Ball], walls: &[(usize, f64, f64)]) -> Option<Polyhedron>
             for (k, w) in walls.iter().enumerate() {
                 let (u, v) = (1 << ((k + 1) % 3), 1 << ((k + 2) % 3));
                 for base in [1 << k, 0] {
-                    corners.push(vec![base, base | u, base | u | v, base | v]);
+                    corners.push(Corners::quad([base, base | u, base | u | v, base | v]));
                 }
                 faces.push(wall_face(w));
                 let n = scale(&towards(w), -1.0);
@@ -393,10 +406,12 @@ fn closed_form(balls: &[Ball], poly: &Polyhedron) -> Option<Closed> {
             overlap[i][j] = true;
             overlap[j][i] = true;
             let both = (1u8 << i) | (1 << j);
-            let edge: Vec<&Face> = poly.faces.iter().filter(|f| f.on & both == both).collect();
-            if edge.len() != 2 {
+            let mut through = poly.faces.iter().filter(|f| f.on & both == both);
+            let (Some(n1), Some(n2), None) = (through.next(), through.next(), through.next())
+            else {
                 return None;
-            }
+            };
+            let edge = [n1, n2];
             // the lens: its circle at x1 from cᵢ along the axis, radius a; cap heights
             let x1 = (d * d + bi.r * bi.r - bj.r * bj.r) / (2.0 * d);
             let a = (bi.r * bi.r - x1 * x1).max(0.0).sqrt();
@@ -474,7 +489,7 @@ fn face_polygons(poly: &Polyhedron) -> Vec<PlanePolygon> {
         .map(|(f, c)| PlanePolygon {
             n: f.n,
             d: f.d,
-            vertices: c.iter().map(|&k| poly.vertices[k]).collect(),
+            vertices: c.0[..c.1].iter().map(|&k| poly.vertices[k]).collect(),
         })
         .collect()
 }
