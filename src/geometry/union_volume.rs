@@ -20,20 +20,19 @@
 //! (`ball_polyhedron`). When no three spheres have a common point, this closed form is the
 //! exact answer ([`UnionPath::Closed`]; three pairwise overlapping spheres have no common point
 //! when one pair's lens misses the third). Otherwise (three spheres with a common point, a
-//! sphere inside another, a centre on a face it is not a vertex of) the volume is integrated
-//! over slices ([`UnionPath::Slices`]): the area of the union
-//! of discs inside the convex polygon P ∩ {z} is exact (Green's theorem over its boundary,
-//! circular arcs and polygon segments), and the slice areas are integrated in z between the
-//! heights where the slices change (poles; the polyhedron's vertices; the z-extremes of the
-//! sphere–face and sphere–sphere circles; the crossings of edges and spheres; three spheres'
-//! common points and a pair's circle crossing a face — each only where it lies on the union's
-//! boundary in P). Between two of them the slice area is smooth, up to a (z − z₀)^{3/2} at its
-//! ends, which the substitution z = a + (b − a)(3s² − 2s³) flattens; each piece gets 8- and
-//! 16-point Gauss–Legendre, and the piece of largest difference is bisected until the
-//! differences sum to 1e-13 of the cell's bounding box (a global criterion: a per-piece one,
-//! halved at each bisection, never ends where rounding makes the area jump, and the old
-//! integration ran for minutes there), or after [`MAX_SLICE_AREAS`] slice areas (the work per
-//! cell is bounded).
+//! sphere inside another) the volume is integrated over slices ([`UnionPath::Slices`]): the
+//! area of the union of discs inside the convex polygon P ∩ {z} is exact (Green's theorem over
+//! its boundary, circular arcs and polygon segments), and the slice areas are integrated in z
+//! between the heights where the slices change (poles; the polyhedron's vertices; the
+//! z-extremes of the sphere–face and sphere–sphere circles; the crossings of edges and spheres;
+//! three spheres' common points and a pair's circle crossing a face — each only where it lies
+//! on the union's boundary in P). Between two of them the slice area is smooth, up to a
+//! (z − z₀)^{3/2} at its ends, which the substitution z = a + (b − a)(3s² − 2s³) flattens; each
+//! piece gets 8- and 16-point Gauss–Legendre, and the piece of largest difference is bisected
+//! until the differences sum to 1e-13 of the cell's bounding box (a global criterion: a
+//! per-piece one, halved at each bisection, never ends where rounding makes the area jump, and
+//! the old integration ran for minutes there), or after [`MAX_SLICE_AREAS`] slice areas (the
+//! work per cell is bounded).
 //!
 //! Nothing here knows about networks or Yade; the input is centred on the spheres' mean.
 
