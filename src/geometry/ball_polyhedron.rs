@@ -123,6 +123,8 @@ fn plane_frame(n: &Vec3) -> (Vec3, Vec3) {
     (u, cross(n, &u))
 }
 
+/// The points of a convex polygon on a plane of normal `n`, in order around their centroid,
+/// points within `tol` of each other merged; empty when fewer than three remain.
 fn order_around(n: &Vec3, mut pts: Vec<Vec3>, tol: f64) -> Vec<Vec3> {
     if pts.len() < 3 {
         return Vec::new();
