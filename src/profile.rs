@@ -144,8 +144,8 @@ pub enum VoidVolumeMethod {
     /// the cell (walls as planes; `geometry::union_volume`): never negative, lenses counted
     /// once, a sphere reaching through a face cut by it. Reads neither `solid_volume` nor (for
     /// the cell volume) anything but 1/3. The exact profile's default: in closed form on every
-    /// cell but those where three spheres share a point (integrated over slices: 0 of 5,600
-    /// cells on n1000, 0 of 239,143 on bench40k; docs/exact-geometry.md).
+    /// cell but those where three spheres share a point (integrated over slices: none of
+    /// n1000's 5,600 cells; docs/exact-geometry.md).
     ExactUnion,
 }
 
