@@ -222,14 +222,23 @@ pub fn coupled_drainage(
     }
     dem.run(params.settle_iterations);
     let mut settle_iterations = params.settle_iterations;
+    // The strain scale the set-up was judged on, which the first pc step (pc ≈ 0, no earlier
+    // step to measure an increment on) is judged on too: judged on its own increment, which
+    // is ~0 after a set-up at rest, it would chase the skeleton's noise floor.
+    let mut set_up_scale = dem.strain()[axis].abs();
     if stabilisation.mode == Some(EquilibriumMode::Converged) {
-        // the set-up's own transient, run until the strain has stopped moving
+        // The set-up's own transient, run until the strain has stayed put over a whole
+        // settle length: the set-up rings and creeps for a few thousand iterations, and the
+        // criterion's window when no time scale is known (the last half of the run, from 10
+        // samples) can fall on a turning point and stop with most of it still to come, which
+        // the pc steps then record as strain (docs/quasi-static.md).
         let settle = Equilibrium {
             stress_tolerance: None,
             ..stabilisation.clone()
         };
         let hint = StrainHint {
             reference_increment: dem.strain()[axis].abs(),
+            window: Some(params.settle_iterations.max(settle.sample_interval)),
             ..StrainHint::default()
         };
         let eq = dem
@@ -239,6 +248,7 @@ pub fn coupled_drainage(
                 source,
             })?;
         settle_iterations += eq.iterations;
+        set_up_scale = set_up_scale.max(eq.strain_increment);
     }
     let mut response = StepResponse::default();
     let strain_reference = dem.strain()[axis];
@@ -285,7 +295,11 @@ pub fn coupled_drainage(
         }
         let converged = step_eq.mode == Some(EquilibriumMode::Converged);
         let hint = StrainHint {
-            reference_increment: response.typical_increment(),
+            reference_increment: if k == 0 {
+                set_up_scale
+            } else {
+                response.typical_increment()
+            },
             predicted_increment: if converged && k > 0 {
                 response.predict(force_change)
             } else {

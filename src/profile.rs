@@ -313,7 +313,9 @@ pub struct DeformationOptions {
     /// has stopped moving (`docs/quasi-static.md`).
     pub step_equilibrium: EquilibriumMode,
     /// The same for the isotropic stabilisation before the drainage
-    /// (`deformation.stabilisation.mode`).
+    /// (`deformation.stabilisation.mode`); under `converged` the oedometer set-up after it is
+    /// also run until its strain has stayed put over a whole `settle_iterations` window, so
+    /// that its transient is not recorded as the drainage's strain.
     pub stabilisation: EquilibriumMode,
 }
 

@@ -136,6 +136,53 @@ fn a_step_that_cannot_settle_fails_naming_the_step_the_pc_and_the_key() {
     assert!(left.is_empty(), "{left:?}");
 }
 
+/// The strain column of `wrc.csv` in `dir`, step by step.
+fn strain_column(dir: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(dir.join("wrc.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "strain_yy").unwrap();
+    lines
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect()
+}
+
+/// The exact profile settles the oedometer set-up until its strain has stayed put over a whole
+/// settle length before it takes the strain reference: the set-up's transient (+1.8e-7 on
+/// n1000 when the settle stopped on a turning point of it, 9 % of the peak) is not recorded as
+/// the drainage's strain. At pc ≈ 0 (step 0) the strain is then small against the strain the
+/// first pc steps make.
+#[test]
+fn the_exact_set_up_is_at_rest_before_the_first_pc_step() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .current_dir(root)
+        .args(["run", "scenes/coupled-n1000.toml"])
+        .args(["--set", "profile=exact", "--set", "schedule.end=0.8"])
+        .args(["--set", "output.plots=false", "--set", "output.vtk=false"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = strain_column(&out);
+    assert!(e.len() >= 6, "{e:?}");
+    assert!(
+        e[0].abs() < 0.25 * e[5].abs(),
+        "step 0 {:e}, step 5 {:e}",
+        e[0],
+        e[5]
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let settle = run["deformation"]["equilibrium"]["settle_iterations"]
+        .as_u64()
+        .unwrap();
+    assert!(settle >= 2000, "settled {settle} iterations");
+}
+
 #[test]
 fn the_mode_is_a_scene_key_and_the_yade_profile_keeps_fixed_checks() {
     use twophase::profile::Profile;
