@@ -228,6 +228,13 @@ impl CouplingParams {
         self.wall.check(&c.key("wall"), false)?;
         self.dem.check(&c.key("dem"))?;
         c.positive("max_vel", self.max_vel)?;
+        c.range(
+            "stress_damping",
+            self.stress_damping,
+            0.0,
+            1.0,
+            (false, true),
+        )?;
         self.stabilisation.check(&c.key("stabilisation"))?;
         self.step_equilibrium.check(&c.key("step_equilibrium"))
     }

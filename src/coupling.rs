@@ -45,6 +45,12 @@ pub struct CouplingParams {
     pub dem: DemParams,
     /// Wall speed cap of the stress controller (the example: 10).
     pub max_vel: f64,
+    /// `stressDamping` of the stress controller, in [0, 1): the servoed wall moves by (1 − d)
+    /// of its stiffness-estimated correction each iteration (Yade's 0.25, both profiles). With
+    /// 0.25 a pc step's response overshoots and rings (period ~200 iterations on n1000); 0.9
+    /// is about critical there but overdamped on n5000 (docs/quasi-static.md), so it is a
+    /// knob, not a profile switch.
+    pub stress_damping: f64,
     /// Isotropic stabilisation: unbalanced force and stress tolerance, checks every 200.
     pub stabilisation: Equilibrium,
     /// Iterations run after the oedometer set-up, before the strain reference is taken.
@@ -70,6 +76,7 @@ impl Default for CouplingParams {
             wall: FrictMat::frictionless_wall(),
             dem: DemParams::default(),
             max_vel: 10.0,
+            stress_damping: 0.25,
             stabilisation: Equilibrium::fixed_checks(0.001, Some(0.001), 200, 5_000_000),
             settle_iterations: 1000,
             step_equilibrium: Equilibrium::fixed_checks(0.01, None, 1000, 5_000_000),
@@ -191,6 +198,7 @@ pub fn coupled_drainage(
         params.dem.clone(),
     )?;
     dem.control.max_vel = params.max_vel;
+    dem.control.stress_damping = params.stress_damping;
     let modes = method.options.deformation;
     let stabilisation = params.stabilisation.with_default_mode(modes.stabilisation);
     let step_eq = params

@@ -219,6 +219,11 @@ fn the_mode_is_a_scene_key_and_the_yade_profile_keeps_fixed_checks() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("strain_tolerance"), "{e}");
+    let bad = ["deformation.stress_damping=1".parse().unwrap()];
+    let e = Scene::from_file_with(&root.join("scenes/coupled-n1000.toml"), &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("stress_damping") && e.contains("[0, 1)"), "{e}");
 }
 
 #[test]
