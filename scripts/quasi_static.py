@@ -42,53 +42,72 @@ def step_set(**kv):
     return out
 
 
-# Every row but `converged` (the exact profile's defaults, its isotropic stabilisation
-# converged too) keeps the stabilisation at fixed-checks, so that all of them drain the same
-# network and differ by the pc steps' criterion only.
-FIXED_STAB = ["--set", "deformation.stabilisation.mode=fixed-checks"]
+# Every exact row but `converged` (the exact profile's defaults as a user runs them) settles
+# the oedometer set-up for 20,000 iterations and then until its strain has stayed put over as
+# many (the set-up rings and creeps for a few thousand iterations: a pc step that starts during
+# it records it as strain), so that all of them start the drainage from the same skeleton at
+# rest, drain the same network (the exact profile's stabilisation) and differ by the pc steps'
+# criterion only.
+SETTLED = ["--set", "deformation.settle_iterations=20000"]
 
 # name, profile, extra --set arguments, what the row is
 RUNS = [
     ("tight", "exact",
-     step_set(mode="fixed-checks", check_interval=4000, unbalanced_tolerance=1e-5) + FIXED_STAB,
+     step_set(mode="fixed-checks", check_interval=4000, unbalanced_tolerance=1e-5) + SETTLED,
      "tight reference: fixed-checks, 4000 iterations a check, unbalanced < 1e-5"),
     ("tight2", "exact",
-     step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + FIXED_STAB,
+     step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + SETTLED,
      "a second tight run (2000 a check, unbalanced < 1e-5): the reference's own spread"),
-    ("yade-protocol", "exact", step_set(mode="fixed-checks") + FIXED_STAB,
+    ("yade-protocol", "exact", step_set(mode="fixed-checks") + SETTLED,
      "Yade's protocol (fixed-checks, 1000 a check, unbalanced < 0.01)"),
-    ("fixed-100", "exact", step_set(mode="fixed-checks", check_interval=100) + FIXED_STAB,
+    ("fixed-100", "exact", step_set(mode="fixed-checks", check_interval=100) + SETTLED,
      "fixed-checks, 100 a check"),
     ("converged", "exact", [], "converged, the exact profile's defaults (stabilisation too)"),
-    ("conv-step", "exact", step_set(mode="converged") + FIXED_STAB,
+    ("conv-step", "exact", step_set(mode="converged") + SETTLED,
      "converged pc steps, default tolerances"),
     ("conv-step-no-first-check", "exact", step_set(mode="converged", first_check_stop="false")
-     + FIXED_STAB, "converged pc steps, first-check stop off"),
+     + SETTLED, "converged pc steps, first-check stop off"),
 ]
 for tol in (0.1, 0.2, 0.3, 0.5):
     for w in (1, 2, 4):
         RUNS.append((f"conv-t{tol}-w{w}", "exact",
                      step_set(mode="converged", strain_tolerance=tol, window_response_times=w)
-                     + FIXED_STAB,
+                     + SETTLED,
                      f"converged, strain_tolerance {tol}, window {w} response times"))
 RUNS += [
     ("conv-t0.2-w1-damping0.2", "exact",
-     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + FIXED_STAB
+     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + SETTLED
      + ["--set", "deformation.dem.damping=0.2"],
      "converged 0.2 / 1, DEM damping 0.2 (not 0.4)"),
     ("conv-t0.2-w1-damping0.7", "exact",
-     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + FIXED_STAB
+     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + SETTLED
      + ["--set", "deformation.dem.damping=0.7"],
      "converged 0.2 / 1, DEM damping 0.7 (not 0.4)"),
     ("conv-t0.2-w1-density-scaling", "exact",
-     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + FIXED_STAB
+     step_set(mode="converged", strain_tolerance=0.2, window_response_times=1) + SETTLED
      + ["--set", "deformation.dem.density_scaling=true"],
      "converged 0.2 / 1, density scaling"),
+    # the top wall's servo without its overshoot (stressDamping 0.9, about critical on n1000):
+    # it changes the stabilisation too, so these rows have their own tight reference
+    ("tight-sd0.9", "exact",
+     step_set(mode="fixed-checks", check_interval=4000, unbalanced_tolerance=1e-5) + SETTLED
+     + ["--set", "deformation.stress_damping=0.9"],
+     "tight reference with the servo's stressDamping 0.9 (not 0.25)"),
+    ("conv-sd0.9", "exact", step_set(mode="converged") + SETTLED
+     + ["--set", "deformation.stress_damping=0.9"],
+     "converged pc steps, default tolerances, stressDamping 0.9, against `tight-sd0.9`"),
+    ("conv-sd0.9-t0.5-w2", "exact",
+     step_set(mode="converged", strain_tolerance=0.5, window_response_times=2) + SETTLED
+     + ["--set", "deformation.stress_damping=0.9"],
+     "converged 0.5 / 2, stressDamping 0.9, against `tight-sd0.9`"),
     ("yade-profile", "yade", [], "yade profile, its default (fixed-checks)"),
     ("conv-yade-profile", "yade", step_set(mode="converged"),
      "yade profile with mode = converged"),
 ]
 
+
+# rows measured against another reference than the table's (their set-up differs)
+REFERENCE = {"conv-sd0.9": "tight-sd0.9", "conv-sd0.9-t0.5-w2": "tight-sd0.9"}
 
 # the steps before the invasion (reference sw ≥ this): the strain curve is reproducible there,
 # so its L2 measures the criterion's lag rather than the DEM's chaos
@@ -165,7 +184,9 @@ def main():
         raise SystemExit("--packing needs --tag (the doc's table markers)")
     yade_dir = a.yade if a.packing else YADE
     os.makedirs(a.out, exist_ok=True)
-    runs = [r for r in RUNS if not a.only or r[0] in a.only or r[0] == a.tight]
+    wanted = set(a.only or [])
+    wanted |= {REFERENCE[n] for n in wanted if n in REFERENCE}
+    runs = [r for r in RUNS if not a.only or r[0] in wanted or r[0] == a.tight]
     dirs = {n: run(a.bin, a.out, n, p, x, a.reuse, a.packing) for n, p, x, _ in runs}
     tight = read_wrc(dirs[a.tight])
     yade = read_wrc(yade_dir) if yade_dir else None
@@ -183,8 +204,9 @@ def main():
             "first_check": eq.get("first_check_steps", 0),
             "wall_s": j["timings"]["profile_s"],
             "yade_gate": gate(a.bin, dirs[n], yade_dir) if yade else None,
-            "peak": pk, "peak_pc_norm": pcn,
-            **{f"tight_{k}": v for k, v in metrics(w, tight).items()},
+            "peak": pk, "peak_pc_norm": pcn, "strain0": w[0][2],
+            **{f"tight_{k}": v for k, v in metrics(
+                w, read_wrc(dirs[REFERENCE[n]]) if n in REFERENCE else tight).items()},
             **{f"yade_{k}": v for k, v in (metrics(w, yade) if yade else
                                            dict.fromkeys(["l2_pre", "peak_err", "dpc", "l2", "dsw"])).items()},
         })
@@ -210,15 +232,15 @@ def main():
     num = lambda v: "—" if v is None else f"{v:.3f}"
     lines += [
         "",
-        "| run | profile | step iterations | first-check steps | wall s | peak ε_yy | pc̄ at peak "
+        "| run | profile | step iterations | first-check steps | wall s | ε_yy at step 0 | peak ε_yy | pc̄ at peak "
         "| peak err vs tight | Δpc̄ vs tight | L2 vs tight | L2 pre-invasion vs tight "
         "| \\|Δsw\\| vs tight | peak err vs Yade | L2 vs Yade | Yade scatter gate |",
-        "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
+        "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
     ]
     for r in rows:
         lines.append(
             f"| {r['what']} (`{r['name']}`) | {r['profile']} | {r['iterations']} | {r['first_check']} "
-            f"| {r['wall_s']:.2f} | {r['peak']:.4e} | {r['peak_pc_norm']:.3f} "
+            f"| {r['wall_s']:.2f} | {r['strain0']:.2e} | {r['peak']:.4e} | {r['peak_pc_norm']:.3f} "
             f"| {r['tight_peak_err'] * 100:.2f} % | {r['tight_dpc']:.3f} | {r['tight_l2']:.3f} "
             f"| {r['tight_l2_pre']:.4f} | {r['tight_dsw']:.4f} | {pct(r['yade_peak_err'])} "
             f"| {num(r['yade_l2'])} | "
