@@ -109,6 +109,10 @@ RUNS += [
 # rows measured against another reference than the table's (their set-up differs)
 REFERENCE = {"conv-sd0.9": "tight-sd0.9", "conv-sd0.9-t0.5-w2": "tight-sd0.9"}
 
+# --tight-end: the reference runs the schedule up to this end only, and every row is compared
+# over the reference's steps (a row's first steps are the same bits whatever the schedule's end)
+SHORT_REFERENCE = False
+
 # the steps before the invasion (reference sw ≥ this): the strain curve is reproducible there,
 # so its L2 measures the criterion's lag rather than the DEM's chaos
 PRE_SW = 0.95
@@ -136,6 +140,8 @@ def peak(w):
 
 
 def metrics(a, r):
+    if len(a) > len(r) and SHORT_REFERENCE:
+        a = a[:len(r)]  # the reference ran the schedule's first steps only (--tight-end)
     if len(a) != len(r):
         raise SystemExit(f"schedules differ: {len(a)} vs {len(r)} steps")
     _, pa, ca = peak(a)
@@ -154,8 +160,10 @@ def metrics(a, r):
     }
 
 
-def run(binary, out, name, profile, extra, reuse, packing):
+def run(binary, out, name, profile, extra, reuse, packing, end=None):
     d = os.path.join(out, name)
+    if end is not None:
+        extra = [*extra, "--set", f"schedule.end={end}"]
     if reuse and os.path.exists(os.path.join(d, "run.json")):
         return d
     where = ["--set", f"packing={json.dumps(os.path.abspath(packing))}"] if packing else []
@@ -179,6 +187,9 @@ def main():
     ap.add_argument("--yade", help="Yade's recorded coupled run of --packing, if any")
     ap.add_argument("--tight", default="tight",
                     help="the row that is the reference (default: tight; tight2 costs half)")
+    ap.add_argument("--tight-end", type=float,
+                    help="run the reference to this schedule.end only (the scene's units) and "
+                    "compare every row over the reference's steps")
     a = ap.parse_args()
     if a.packing and not a.tag:
         raise SystemExit("--packing needs --tag (the doc's table markers)")
@@ -187,7 +198,10 @@ def main():
     wanted = set(a.only or [])
     wanted |= {REFERENCE[n] for n in wanted if n in REFERENCE}
     runs = [r for r in RUNS if not a.only or r[0] in wanted or r[0] == a.tight]
-    dirs = {n: run(a.bin, a.out, n, p, x, a.reuse, a.packing) for n, p, x, _ in runs}
+    global SHORT_REFERENCE
+    SHORT_REFERENCE = a.tight_end is not None
+    dirs = {n: run(a.bin, a.out, n, p, x, a.reuse, a.packing,
+                   a.tight_end if n == a.tight else None) for n, p, x, _ in runs}
     tight = read_wrc(dirs[a.tight])
     yade = read_wrc(yade_dir) if yade_dir else None
     rows = []
@@ -217,7 +231,10 @@ def main():
     lines = [
         f"Load while measuring: `{os.getloadavg()[0]:.2f}` (1-min load average at the end; 2 cores)."
         + (f" Packing `{a.packing}`." if a.packing else "")
-        + (f" The reference (\"tight\" in the columns) is `{a.tight}`." if a.tight != "tight" else ""),
+        + (f" The reference (\"tight\" in the columns) is `{a.tight}`." if a.tight != "tight" else "")
+        + (f" It ran the schedule to `schedule.end = {a.tight_end}` only ({len(tight)} steps, to"
+           f" pc̄ {tight[-1][0]:.3f}): every row is compared over those steps."
+           if a.tight_end is not None else ""),
     ]
     if yade:
         yade_it = sum(int(float(r["iterations"]))
