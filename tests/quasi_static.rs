@@ -101,27 +101,40 @@ fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_twophase")
 }
 
-#[test]
-fn a_step_that_cannot_settle_fails_naming_the_step_the_pc_and_the_key() {
+/// `twophase run scenes/coupled-n1000.toml` in the exact profile, figures off, to `end` of the
+/// schedule, with `sets` (KEY=VALUE) more, into `out` in a fresh directory.
+fn run_coupled_exact(end: &str, sets: &[&str]) -> (std::process::Output, tempfile::TempDir) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("out");
-    let o = Command::new(bin())
-        .current_dir(root)
+    let mut cmd = Command::new(bin());
+    cmd.current_dir(root)
         .args(["run", "scenes/coupled-n1000.toml"])
-        .args(["--set", "profile=exact", "--set", "schedule.end=0.5"])
-        .args(["--set", "output.plots=false", "--set", "output.vtk=false"])
-        .args(["--set", "deformation.step_equilibrium.mode=converged"])
         .args([
             "--set",
-            "deformation.step_equilibrium.strain_tolerance=1e-9",
+            "profile=exact",
+            "--set",
+            &format!("schedule.end={end}"),
         ])
-        .args(["--set", "deformation.step_equilibrium.check_interval=100"])
-        .args(["--set", "deformation.step_equilibrium.max_iterations=300"])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+        .args(["--set", "output.plots=false", "--set", "output.vtk=false"]);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = cmd.arg("--out").arg(d.path().join("out")).output().unwrap();
+    (o, d)
+}
+
+#[test]
+fn a_step_that_cannot_settle_fails_naming_the_step_the_pc_and_the_key() {
+    let (o, d) = run_coupled_exact(
+        "0.5",
+        &[
+            "deformation.step_equilibrium.mode=converged",
+            "deformation.step_equilibrium.strain_tolerance=1e-9",
+            "deformation.step_equilibrium.check_interval=100",
+            "deformation.step_equilibrium.max_iterations=300",
+        ],
+    );
+    let out = d.path().join("out");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "{err}");
     assert!(err.contains("pc step 0 (pc = "), "{err}");
@@ -154,18 +167,8 @@ fn strain_column(dir: &Path) -> Vec<f64> {
 /// first pc steps make.
 #[test]
 fn the_exact_set_up_is_at_rest_before_the_first_pc_step() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let d = tempfile::tempdir().unwrap();
+    let (o, d) = run_coupled_exact("0.8", &[]);
     let out = d.path().join("out");
-    let o = Command::new(bin())
-        .current_dir(root)
-        .args(["run", "scenes/coupled-n1000.toml"])
-        .args(["--set", "profile=exact", "--set", "schedule.end=0.8"])
-        .args(["--set", "output.plots=false", "--set", "output.vtk=false"])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let e = strain_column(&out);
     assert!(e.len() >= 6, "{e:?}");
