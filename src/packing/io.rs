@@ -246,6 +246,23 @@ struct Chunk {
     fault: Option<(usize, LineFault)>,
 }
 
+impl Chunk {
+    fn with_capacity(n: usize) -> Self {
+        Chunk {
+            centers: Vec::with_capacity(n),
+            radii: Vec::with_capacity(n),
+            lines: Vec::with_capacity(n),
+            ..Chunk::default()
+        }
+    }
+
+    fn push(&mut self, v: [f64; 4], index: usize) {
+        self.centers.push(Vector3::new(v[0], v[1], v[2]));
+        self.radii.push(v[3]);
+        self.lines.push(index as u32);
+    }
+}
+
 /// Parses one sphere line (`None` for a blank or comment line).
 fn parse_line(raw: &str) -> Result<Option<[f64; 4]>, LineFault> {
     let content = raw.trim();
@@ -276,39 +293,63 @@ fn is_space(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\n' | 0x0B | 0x0C | b'\r')
 }
 
-/// [`parse_line`] for a line of ASCII text (the same result), splitting bytes.
-fn parse_ascii_line(raw: &str) -> Result<Option<[f64; 4]>, LineFault> {
-    let b = raw.as_bytes();
+/// [`parse_chunk_lines`] for ASCII text (the same result): one pass over the bytes finds each
+/// line's end and its fields together.
+fn parse_chunk_ascii(text: &str) -> Chunk {
+    let mut chunk = Chunk::with_capacity(text.len() / 64 + 1);
+    let b = text.as_bytes();
     let n = b.len();
-    let mut i = 0;
-    while i < n && is_space(b[i]) {
-        i += 1;
-    }
-    if i == n || b[i] == b'#' {
-        return Ok(None);
-    }
-    let mut fields = [""; 4];
-    let mut found = 0;
-    while i < n {
-        let from = i;
-        while i < n && !is_space(b[i]) {
-            i += 1;
+    let mut pos = 0;
+    let mut index = 0;
+    while pos < n {
+        let start = pos;
+        let mut fields = [""; 4];
+        let mut found = 0;
+        let mut comment = false;
+        let mut i = pos;
+        loop {
+            while i < n && b[i] != b'\n' && is_space(b[i]) {
+                i += 1;
+            }
+            if i == n || b[i] == b'\n' {
+                break;
+            }
+            if found == 0 && b[i] == b'#' {
+                comment = true;
+                i += b[i..].iter().position(|&c| c == b'\n').unwrap_or(n - i);
+                break;
+            }
+            let from = i;
+            while i < n && !is_space(b[i]) {
+                i += 1;
+            }
+            if found < 4 {
+                fields[found] = &text[from..i];
+            }
+            found += 1;
         }
-        if found < 4 {
-            fields[found] = &raw[from..i];
+        pos = i + 1;
+        chunk.n_lines = index + 1;
+        if found > 0 && !comment {
+            let parsed = if found == 4 {
+                sphere(&fields)
+            } else {
+                Err(LineFault::Columns {
+                    found,
+                    text: text[start..i].trim().to_string(),
+                })
+            };
+            match parsed {
+                Ok(v) => chunk.push(v, index),
+                Err(fault) => {
+                    chunk.fault = Some((index, fault));
+                    break;
+                }
+            }
         }
-        found += 1;
-        while i < n && is_space(b[i]) {
-            i += 1;
-        }
+        index += 1;
     }
-    if found != 4 {
-        return Err(LineFault::Columns {
-            found,
-            text: raw.trim().to_string(),
-        });
-    }
-    sphere(&fields).map(Some)
+    chunk
 }
 
 /// The four numbers of a sphere line's four fields, checked.
@@ -342,25 +383,21 @@ fn sphere(fields: &[&str; 4]) -> Result<[f64; 4], LineFault> {
 }
 
 fn parse_chunk(text: &str) -> Chunk {
-    let mut chunk = Chunk::default();
-    let guess = text.len() / 64 + 1;
-    chunk.centers.reserve(guess);
-    chunk.radii.reserve(guess);
-    chunk.lines.reserve(guess);
-    let parse = if text.is_ascii() {
-        parse_ascii_line
+    if text.is_ascii() {
+        parse_chunk_ascii(text)
     } else {
-        parse_line
-    };
+        parse_chunk_lines(text)
+    }
+}
+
+/// The spheres of `text`, line by line ([`str::lines`], [`parse_line`]).
+fn parse_chunk_lines(text: &str) -> Chunk {
+    let mut chunk = Chunk::with_capacity(text.len() / 64 + 1);
     for (index, raw) in text.lines().enumerate() {
         chunk.n_lines = index + 1;
-        match parse(raw) {
+        match parse_line(raw) {
             Ok(None) => {}
-            Ok(Some(v)) => {
-                chunk.centers.push(Vector3::new(v[0], v[1], v[2]));
-                chunk.radii.push(v[3]);
-                chunk.lines.push(index as u32);
-            }
+            Ok(Some(v)) => chunk.push(v, index),
             Err(fault) => {
                 chunk.fault = Some((index, fault));
                 break;
@@ -611,49 +648,59 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
     }
     drop(fill);
     drop(cells);
-    let gather =
-        |f: &dyn Fn(usize) -> f64| -> Vec<f64> { order.iter().map(|&i| f(i as usize)).collect() };
-    let xs = gather(&|i| packing.centers[i].x);
-    let ys = gather(&|i| packing.centers[i].y);
-    let zs = gather(&|i| packing.centers[i].z);
-    let rs = gather(&|i| packing.radii[i]);
+    // one pass of random reads, then one sequential pass for each coordinate
+    let sorted: Vec<[f64; 4]> = order
+        .par_iter()
+        .with_min_len(1 << 12)
+        .map(|&i| {
+            let (c, r) = (packing.centers[i as usize], packing.radii[i as usize]);
+            [c.x, c.y, c.z, r]
+        })
+        .collect();
+    let column = |a: usize| -> Vec<f64> {
+        sorted
+            .par_iter()
+            .with_min_len(1 << 12)
+            .map(|s| s[a])
+            .collect()
+    };
+    let (xs, ys, zs, rs) = (column(0), column(1), column(2), column(3));
+    drop(sorted);
     // Sphere `a` against the sorted spheres `lo..hi`. d = |c_j − c_i| and r_i + r_j are
-    // symmetric in the pair, so its order matters only for naming a duplicate. A first pass
-    // (branch-free, so it vectorises) tells whether any sphere of the range may be close
-    // (a cheap, conservative test); only then are the pairs tested exactly.
+    // symmetric in the pair, so its order matters only for naming a duplicate. A cheap,
+    // conservative test without branches marks the spheres that may be close; only those are
+    // tested exactly.
     let against = |acc: &mut ClosePairs, a: usize, lo: usize, hi: usize| {
         let (xa, ya, za, ra) = (xs[a], ys[a], zs[a], rs[a]);
-        let far = |b: usize| {
-            let s = ra + rs[b];
-            let (dx, dy, dz) = (xs[b] - xa, ys[b] - ya, zs[b] - za);
-            dx * dx + dy * dy + dz * dz > s * s * (1.0 + 1e-9)
-        };
         let (bx, by, bz, br) = (&xs[lo..hi], &ys[lo..hi], &zs[lo..hi], &rs[lo..hi]);
-        let mut near = false;
-        for k in 0..bx.len() {
-            let s = ra + br[k];
-            let (dx, dy, dz) = (bx[k] - xa, by[k] - ya, bz[k] - za);
-            // `far` negated: no NaN arises (coordinates and radii are finite, ≤ 1e100)
-            near |= dx * dx + dy * dy + dz * dz <= s * s * (1.0 + 1e-9);
-        }
-        if !near {
-            return;
-        }
-        for b in lo..hi {
-            if far(b) {
-                continue;
+        // up to 64 spheres at a time: a mask of those that may be close, without branches
+        for base in (0..bx.len()).step_by(64) {
+            let top = (base + 64).min(bx.len());
+            let mut near = 0u64;
+            for k in base..top {
+                let s = ra + br[k];
+                let (dx, dy, dz) = (bx[k] - xa, by[k] - ya, bz[k] - za);
+                // no NaN arises (coordinates and radii are finite, ≤ 1e100)
+                let close = dx * dx + dy * dy + dz * dz <= s * s * (1.0 + 1e-9);
+                near |= (close as u64) << (k - base);
             }
-            let ca = Vector3::new(xa, ya, za);
-            let cb = Vector3::new(xs[b], ys[b], zs[b]);
-            if ca == cb {
-                let (i, j) = (order[a].min(order[b]), order[a].max(order[b]));
-                acc.duplicate = Some(earlier_duplicate(acc.duplicate, (i as usize, j as usize)));
-            }
-            let d = (cb - ca).norm();
-            let s = ra + rs[b];
-            if d < s {
-                acc.overlaps += 1;
-                acc.max_relative = acc.max_relative.max((s - d) / ra.min(rs[b]));
+            while near != 0 {
+                let k = base + near.trailing_zeros() as usize;
+                near &= near - 1;
+                let b = lo + k;
+                let ca = Vector3::new(xa, ya, za);
+                let cb = Vector3::new(bx[k], by[k], bz[k]);
+                if ca == cb {
+                    let (i, j) = (order[a].min(order[b]), order[a].max(order[b]));
+                    acc.duplicate =
+                        Some(earlier_duplicate(acc.duplicate, (i as usize, j as usize)));
+                }
+                let d = (cb - ca).norm();
+                let s = ra + br[k];
+                if d < s {
+                    acc.overlaps += 1;
+                    acc.max_relative = acc.max_relative.max((s - d) / ra.min(br[k]));
+                }
             }
         }
     };
@@ -662,9 +709,10 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
     // (x − 1, x, x + 1) at (y + 1, z), (y − 1, z + 1), (y, z + 1), (y + 1, z + 1). A row's
     // spheres are contiguous in the sorted arrays, as are a cell's and the next cell's.
     let rows: [[usize; 2]; 4] = [[2, 0], [0, 1], [1, 1], [2, 1]];
-    // A row farther from sphere `a` (in y and z) than r_a + r_max holds no sphere close to it:
-    // the rows are skipped so, unless radii are so small that squared distances underflow
-    // (then the cheap test passes pairs the exact one must see).
+    // A row farther from sphere `a` (in y and z) than its reach r_a + r_max holds no sphere
+    // close to it, nor does the cell before (after) its own in x when the reach ends inside
+    // its own cell: those are skipped, unless radii are so small that squared distances
+    // underflow (then the cheap test passes pairs the exact one must see).
     let prune = packing.radius_range().0 >= 1e-100;
     (0..n_cells)
         .into_par_iter()
@@ -679,36 +727,34 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
                 (k / dims[0]) % dims[1],
                 k / (dims[0] * dims[1]),
             ];
-            // this cell and the next one in x
-            let end = if g[0] + 1 < dims[0] {
-                start[k + 2] as usize
-            } else {
-                hi
+            // how far sphere `a` at `at` is from its cell's lower (offset 0) or upper (1) wall
+            // on `axis`, less a slack for the rounding of the cell assignment
+            let boundary = |axis: usize, offset: usize, at: f64| -> f64 {
+                let wall = bbox.min[axis] + (g[axis] + offset) as f64 * h;
+                let gap = if offset == 0 { at - wall } else { wall - at };
+                let size = bbox.min[axis].abs() + wall.abs() + at.abs() + h;
+                (gap - 1e-9 * size).max(0.0)
             };
             for a in lo..hi {
-                against(&mut acc, a, a + 1, end);
-            }
-            let (x0, x1) = (g[0].saturating_sub(1), (g[0] + 1).min(dims[0] - 1));
-            for [dy, dz] in rows {
-                // dy is the offset in y plus one
-                let (y, z) = (g[1] + dy, g[2] + dz);
-                if y == 0 || y > dims[1] || z >= dims[2] {
-                    continue;
+                let reach = (rs[a] + r_max) * (1.0 + 1e-6);
+                // the cells before and after its own in x that its reach may touch
+                let (mut x0, mut x1) = (g[0].saturating_sub(1), (g[0] + 1).min(dims[0] - 1));
+                if prune {
+                    if boundary(0, 0, xs[a]) > reach {
+                        x0 = g[0];
+                    }
+                    if boundary(0, 1, xs[a]) > reach {
+                        x1 = g[0];
+                    }
                 }
-                let from = start[linear([x0, y - 1, z])] as usize;
-                let to = start[linear([x1, y - 1, z]) + 1] as usize;
-                if from == to {
-                    continue;
-                }
-                // the row's slab is at least `gap` (in y, z) from its own cell's boundary
-                let boundary = |axis: usize, offset: usize, at: f64| -> f64 {
-                    let wall = bbox.min[axis] + (g[axis] + offset) as f64 * h;
-                    let gap = if offset == 0 { at - wall } else { wall - at };
-                    // slack for the rounding of the cell assignment
-                    let size = bbox.min[axis].abs() + wall.abs() + at.abs() + h;
-                    (gap - 1e-9 * size).max(0.0)
-                };
-                for a in lo..hi {
+                // the rest of its own cell, then the next one in x
+                against(&mut acc, a, a + 1, start[k + (x1 - g[0]) + 1] as usize);
+                for [dy, dz] in rows {
+                    // dy is the offset in y plus one
+                    let (y, z) = (g[1] + dy, g[2] + dz);
+                    if y == 0 || y > dims[1] || z >= dims[2] {
+                        continue;
+                    }
                     if prune {
                         let gy = match dy {
                             0 => boundary(1, 0, ys[a]),
@@ -716,12 +762,15 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
                             _ => 0.0,
                         };
                         let gz = if dz == 1 { boundary(2, 1, zs[a]) } else { 0.0 };
-                        let reach = (rs[a] + r_max) * (1.0 + 1e-6);
                         if gy * gy + gz * gz > reach * reach {
                             continue;
                         }
                     }
-                    against(&mut acc, a, from, to);
+                    let from = start[linear([x0, y - 1, z])] as usize;
+                    let to = start[linear([x1, y - 1, z]) + 1] as usize;
+                    if from < to {
+                        against(&mut acc, a, from, to);
+                    }
                 }
             }
             acc
@@ -875,13 +924,24 @@ mod tests {
         }
     }
 
-    fn line_result(r: Result<Option<[f64; 4]>, LineFault>) -> Result<Option<[u64; 4]>, String> {
-        r.map(|v| v.map(|v| v.map(f64::to_bits)))
-            .map_err(|f| f.at(Path::new("f"), 1).to_string())
+    /// What a chunk read, bit for bit, and its fault as its message.
+    type ChunkSummary = (Vec<[u64; 4]>, Vec<u32>, usize, Option<(usize, String)>);
+
+    fn summary(c: Chunk) -> ChunkSummary {
+        let spheres = c
+            .centers
+            .iter()
+            .zip(&c.radii)
+            .map(|(p, r)| [p.x, p.y, p.z, *r].map(f64::to_bits))
+            .collect();
+        let fault = c
+            .fault
+            .map(|(i, f)| (i, f.at(Path::new("f"), i + 1).to_string()));
+        (spheres, c.lines, c.n_lines, fault)
     }
 
     #[test]
-    fn ascii_lines_parse_as_the_general_parser_does() {
+    fn ascii_chunks_parse_as_the_line_by_line_parser_does() {
         let tokens = [
             "0", "1.5", "-2e-3", "0.25", "1e101", "-1", "nan", "inf", "x", "1e5", "#", "#c", "3.",
             ".5", "+4", "1,5", "0x1",
@@ -891,7 +951,9 @@ mod tests {
         let mut lines: Vec<String> = Vec::new();
         for _ in 0..20000 {
             let mut line = String::new();
-            for _ in 0..rng.below(7) {
+            // lines of four numbers are common enough to read on past them
+            let fields = if rng.below(2) == 0 { 4 } else { rng.below(7) };
+            for _ in 0..fields {
                 line.push_str(spaces[rng.below(spaces.len())]);
                 line.push_str(tokens[rng.below(tokens.len())]);
             }
@@ -906,17 +968,27 @@ mod tests {
             let text = std::fs::read_to_string(path).unwrap();
             lines.extend(text.lines().map(String::from));
         }
+        // runs of 1 to 30 lines, ended by \n or \r\n, the last with or without one
         let mut kinds = [0usize; 3];
-        for line in &lines {
-            let general = line_result(parse_line(line));
-            kinds[match &general {
-                Ok(Some(_)) => 0,
-                Ok(None) => 1,
-                Err(_) => 2,
+        let mut at = 0;
+        while at < lines.len() {
+            let run = &lines[at..(at + 1 + rng.below(30)).min(lines.len())];
+            at += run.len();
+            let end = ["\n", "\r\n"][rng.below(2)];
+            let mut text = run.join(end);
+            if rng.below(2) == 0 {
+                text.push_str(end);
+            }
+            let general = summary(parse_chunk_lines(&text));
+            kinds[match &general.3 {
+                None => 0,
+                Some((i, _)) if *i == 0 => 1,
+                Some(_) => 2,
             }] += 1;
-            assert_eq!(line_result(parse_ascii_line(line)), general, "{line:?}");
+            assert_eq!(summary(parse_chunk_ascii(&text)), general, "{text:?}");
         }
-        assert!(kinds.iter().all(|&k| k > 1000), "{kinds:?}");
+        // runs read to their end, runs faulty at the first line, and later
+        assert!(kinds.iter().all(|&k| k > 100), "{kinds:?}");
     }
 
     /// Overlaps and the first duplicate by comparing every pair.
@@ -976,6 +1048,46 @@ mod tests {
             with[1] += brute.duplicate.is_some() as usize;
         }
         assert!(with.iter().all(|&k| k > 50), "{with:?}");
+    }
+
+    /// Real packings (spheres in contact, a wide PSD) and lattices of touching spheres whose
+    /// contacts fall on the grid's cell walls: the same count, largest overlap and duplicate
+    /// as comparing every pair.
+    #[test]
+    fn close_pairs_of_packings_and_lattices_equal_comparing_every_pair() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for rel in [
+            "reference-data/n1000/packing.txt",
+            "reference-data/n5000/packing.txt",
+        ] {
+            let (p, _) = read_packing(&root.join(rel)).unwrap();
+            let brute = close_pairs_brute(&p);
+            assert!(brute.overlaps > p.len(), "{rel}: {brute:?}");
+            assert_eq!(close_pairs(&p), brute, "{rel}");
+        }
+        let lattices = [(1.0, 0.0), (0.1, 0.0), (1e-3, 1e5), (7.3, -2.2)];
+        for ((scale, offset), larger) in lattices.into_iter().flat_map(|l| [(l, 1.0), (l, 1.01)]) {
+            let (mut centers, mut radii) = (Vec::new(), Vec::new());
+            for i in 0..9 {
+                for j in 0..8 {
+                    for k in 0..7 {
+                        let c = Vector3::new(i as f64, j as f64, k as f64) * (2.0 * scale);
+                        centers.push(c.add_scalar(offset));
+                        // touching (on the grid's cell walls: the cells are 2·r_max wide),
+                        // or every eighth sphere a little larger, overlapping its neighbours
+                        radii.push(scale * if (i + j + k) % 8 == 0 { larger } else { 1.0 });
+                    }
+                }
+            }
+            let p = Packing::new(centers, radii);
+            let brute = close_pairs_brute(&p);
+            assert!(larger == 1.0 || brute.overlaps > 100, "{brute:?}");
+            assert_eq!(
+                close_pairs(&p),
+                brute,
+                "lattice × {scale} + {offset}, {larger}"
+            );
+        }
     }
 
     #[test]
