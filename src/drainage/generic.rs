@@ -284,12 +284,12 @@ fn float_value(v: &str) -> Option<f64> {
 
 /// A boolean field: `0/1` or `true/false` (any case).
 fn bool_value(v: &str) -> Option<bool> {
-    if v == "1" || v.eq_ignore_ascii_case("true") {
-        Some(true)
-    } else if v == "0" || v.eq_ignore_ascii_case("false") {
-        Some(false)
-    } else {
-        None
+    match v.as_bytes() {
+        b"1" => Some(true),
+        b"0" => Some(false),
+        _ if v.eq_ignore_ascii_case("true") => Some(true),
+        _ if v.eq_ignore_ascii_case("false") => Some(false),
+        _ => None,
     }
 }
 
@@ -538,22 +538,46 @@ mod fast {
                 let mut out = Vec::with_capacity(piece.len() / 32 + 1);
                 let mut all = [""; MAX_FIELDS];
                 let mut wanted = [""; 8];
-                for line in piece.split('\n') {
-                    let line = line.strip_suffix('\r').unwrap_or(line);
-                    if line.is_empty() {
+                let bytes = piece.as_bytes();
+                let mut at = 0;
+                while at < bytes.len() {
+                    // one line, split at commas in the same pass: it ends at a line feed (a
+                    // carriage return just before it, or at the end, is dropped; one anywhere
+                    // else goes to the serial reader)
+                    let mut count = 0;
+                    let mut field = at;
+                    let mut i = at;
+                    let end = loop {
+                        match bytes.get(i) {
+                            None | Some(b'\n') => break i,
+                            Some(b'\r') if matches!(bytes.get(i + 1), None | Some(b'\n')) => {
+                                break i
+                            }
+                            Some(b'\r') => return None,
+                            Some(b',') => {
+                                if count + 1 == n_fields {
+                                    return None;
+                                }
+                                all[count] = &piece[field..i];
+                                count += 1;
+                                field = i + 1;
+                            }
+                            _ => {}
+                        }
+                        i += 1;
+                    };
+                    let next = if bytes.get(end) == Some(&b'\r') {
+                        end + 2
+                    } else {
+                        end + 1
+                    };
+                    if end == at {
+                        at = next;
                         continue;
                     }
-                    if line.contains('\r') {
-                        return None;
-                    }
-                    let mut count = 0;
-                    for field in line.split(',') {
-                        if count == n_fields {
-                            return None;
-                        }
-                        all[count] = field;
-                        count += 1;
-                    }
+                    all[count] = &piece[field..end];
+                    count += 1;
+                    at = next;
                     if count != n_fields {
                         return None;
                     }
@@ -575,8 +599,9 @@ mod fast {
             .collect()
     }
 
+    /// As [`trim`]: ASCII whitespace off both ends (bytes, not chars: the same here).
     fn trim_str(f: &str) -> &str {
-        f.trim_matches(|c: char| c.is_ascii_whitespace())
+        f.trim_ascii()
     }
 
     /// Splits `text` into about `n` runs of whole lines.
