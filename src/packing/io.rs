@@ -140,11 +140,33 @@ impl std::fmt::Display for PackingWarning {
 
 /// Read and validate a packing file.
 pub fn read_packing(path: &Path) -> Result<(Packing, Vec<PackingWarning>), PackingError> {
-    let bytes = std::fs::read(path).map_err(|source| PackingError::Io {
+    let bytes = read_file(path).map_err(|source| PackingError::Io {
         file: path.to_path_buf(),
         source,
     })?;
     parse_packing(&packing_text(bytes, path)?, path)
+}
+
+/// A file's bytes, as `std::fs::read` gives them; a large file is read in pieces on all cores
+/// (the kernel's copy and the first touch of the buffer are most of the time).
+fn read_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::os::unix::fs::FileExt;
+    const PIECE: usize = 4 << 20;
+    let file = std::fs::File::open(path)?;
+    let len = file.metadata()?.len() as usize;
+    if len < 4 * PIECE {
+        return std::fs::read(path);
+    }
+    let mut bytes = vec![0u8; len];
+    bytes
+        .par_chunks_mut(PIECE)
+        .enumerate()
+        .try_for_each(|(k, piece)| file.read_exact_at(piece, (k * PIECE) as u64))?;
+    // a file that grew meanwhile is read again whole
+    if file.read_at(&mut [0u8], len as u64)? != 0 {
+        return std::fs::read(path);
+    }
+    Ok(bytes)
 }
 
 /// The text of a packing file's bytes: UTF-8, where `#` comment lines may hold other bytes
@@ -648,7 +670,7 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
     }
     drop(fill);
     drop(cells);
-    // one pass of random reads, then one sequential pass for each coordinate
+    // x, y, z, r in grid-cell order (one pass of random reads)
     let sorted: Vec<[f64; 4]> = order
         .par_iter()
         .with_min_len(1 << 12)
@@ -657,29 +679,20 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
             [c.x, c.y, c.z, r]
         })
         .collect();
-    let column = |a: usize| -> Vec<f64> {
-        sorted
-            .par_iter()
-            .with_min_len(1 << 12)
-            .map(|s| s[a])
-            .collect()
-    };
-    let (xs, ys, zs, rs) = (column(0), column(1), column(2), column(3));
-    drop(sorted);
     // Sphere `a` against the sorted spheres `lo..hi`. d = |c_j − c_i| and r_i + r_j are
     // symmetric in the pair, so its order matters only for naming a duplicate. A cheap,
     // conservative test without branches marks the spheres that may be close; only those are
     // tested exactly.
     let against = |acc: &mut ClosePairs, a: usize, lo: usize, hi: usize| {
-        let (xa, ya, za, ra) = (xs[a], ys[a], zs[a], rs[a]);
-        let (bx, by, bz, br) = (&xs[lo..hi], &ys[lo..hi], &zs[lo..hi], &rs[lo..hi]);
+        let [xa, ya, za, ra] = sorted[a];
+        let range = &sorted[lo..hi];
         // up to 64 spheres at a time: a mask of those that may be close, without branches
-        for base in (0..bx.len()).step_by(64) {
-            let top = (base + 64).min(bx.len());
+        for base in (0..range.len()).step_by(64) {
+            let top = (base + 64).min(range.len());
             let mut near = 0u64;
-            for k in base..top {
-                let s = ra + br[k];
-                let (dx, dy, dz) = (bx[k] - xa, by[k] - ya, bz[k] - za);
+            for (k, &[xb, yb, zb, rb]) in range.iter().enumerate().take(top).skip(base) {
+                let s = ra + rb;
+                let (dx, dy, dz) = (xb - xa, yb - ya, zb - za);
                 // no NaN arises (coordinates and radii are finite, ≤ 1e100)
                 let close = dx * dx + dy * dy + dz * dz <= s * s * (1.0 + 1e-9);
                 near |= (close as u64) << (k - base);
@@ -689,17 +702,18 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
                 near &= near - 1;
                 let b = lo + k;
                 let ca = Vector3::new(xa, ya, za);
-                let cb = Vector3::new(bx[k], by[k], bz[k]);
+                let [xb, yb, zb, rb] = range[k];
+                let cb = Vector3::new(xb, yb, zb);
                 if ca == cb {
                     let (i, j) = (order[a].min(order[b]), order[a].max(order[b]));
                     acc.duplicate =
                         Some(earlier_duplicate(acc.duplicate, (i as usize, j as usize)));
                 }
                 let d = (cb - ca).norm();
-                let s = ra + br[k];
+                let s = ra + rb;
                 if d < s {
                     acc.overlaps += 1;
-                    acc.max_relative = acc.max_relative.max((s - d) / ra.min(br[k]));
+                    acc.max_relative = acc.max_relative.max((s - d) / ra.min(rb));
                 }
             }
         }
@@ -735,15 +749,15 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
                 let size = bbox.min[axis].abs() + wall.abs() + at.abs() + h;
                 (gap - 1e-9 * size).max(0.0)
             };
-            for a in lo..hi {
-                let reach = (rs[a] + r_max) * (1.0 + 1e-6);
+            for (a, &[xa, ya, za, ra]) in sorted.iter().enumerate().take(hi).skip(lo) {
+                let reach = (ra + r_max) * (1.0 + 1e-6);
                 // the cells before and after its own in x that its reach may touch
                 let (mut x0, mut x1) = (g[0].saturating_sub(1), (g[0] + 1).min(dims[0] - 1));
                 if prune {
-                    if boundary(0, 0, xs[a]) > reach {
+                    if boundary(0, 0, xa) > reach {
                         x0 = g[0];
                     }
-                    if boundary(0, 1, xs[a]) > reach {
+                    if boundary(0, 1, xa) > reach {
                         x1 = g[0];
                     }
                 }
@@ -757,11 +771,11 @@ pub(crate) fn close_pairs(packing: &Packing) -> ClosePairs {
                     }
                     if prune {
                         let gy = match dy {
-                            0 => boundary(1, 0, ys[a]),
-                            2 => boundary(1, 1, ys[a]),
+                            0 => boundary(1, 0, ya),
+                            2 => boundary(1, 1, ya),
                             _ => 0.0,
                         };
-                        let gz = if dz == 1 { boundary(2, 1, zs[a]) } else { 0.0 };
+                        let gz = if dz == 1 { boundary(2, 1, za) } else { 0.0 };
                         if gy * gy + gz * gz > reach * reach {
                             continue;
                         }
@@ -1048,6 +1062,22 @@ mod tests {
             with[1] += brute.duplicate.is_some() as usize;
         }
         assert!(with.iter().all(|&k| k > 50), "{with:?}");
+    }
+
+    #[test]
+    fn large_files_read_in_pieces_as_whole() {
+        let dir = std::env::temp_dir().join(format!("twophase-read-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut rng = Rng(99);
+        // sizes about the piece size, past the threshold, not a multiple of a piece
+        for len in [(16 << 20) - 1, 16 << 20, (21 << 20) + 12345] {
+            let bytes: Vec<u8> = (0..len).map(|_| rng.below(256) as u8).collect();
+            let path = dir.join("f.bin");
+            std::fs::write(&path, &bytes).unwrap();
+            assert!(read_file(&path).unwrap() == bytes, "{len}");
+        }
+        assert!(read_file(&dir.join("missing")).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     /// Real packings (spheres in contact, a wide PSD) and lattices of touching spheres whose
