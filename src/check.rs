@@ -236,6 +236,7 @@ impl CouplingParams {
             (false, true),
         )?;
         self.stabilisation.check(&c.key("stabilisation"))?;
+        self.start_equilibrium.check(&c.key("start_equilibrium"))?;
         self.step_equilibrium.check(&c.key("step_equilibrium"))
     }
 }

@@ -64,6 +64,14 @@ pub struct CouplingParams {
     /// compliance measured on the earlier steps) is below the tolerance stops at its first
     /// check (`first_check_stop`).
     pub step_equilibrium: Equilibrium,
+    /// The first this many pc steps run to `start_equilibrium` instead of
+    /// `step_equilibrium` (0: none). The start of the drainage leaves a slow transient in the
+    /// skeleton that a pc step's criterion, judged over its response time, lets through and
+    /// the later steps carry as an offset of the strain curve (docs/quasi-static.md).
+    pub start_steps: usize,
+    /// The criterion of the first `start_steps` pc steps: by default the tight reference's,
+    /// 4000 iterations at a time until the unbalanced force is below 1e-5.
+    pub start_equilibrium: Equilibrium,
     /// Rebuild the triangulation every this many steps (0: never, one-way coupling).
     pub rebuild_every: usize,
 }
@@ -80,6 +88,11 @@ impl Default for CouplingParams {
             stabilisation: Equilibrium::fixed_checks(0.001, Some(0.001), 200, 5_000_000),
             settle_iterations: 1000,
             step_equilibrium: Equilibrium::fixed_checks(0.01, None, 1000, 5_000_000),
+            start_steps: 0,
+            start_equilibrium: Equilibrium {
+                mode: Some(EquilibriumMode::FixedChecks),
+                ..Equilibrium::fixed_checks(1e-5, None, 4000, 5_000_000)
+            },
             rebuild_every: 0,
         }
     }
@@ -96,9 +109,12 @@ pub enum CouplingError {
         #[source]
         source: DemError,
     },
-    #[error("pc step {step} (pc = {pc:.6e}, pc_norm = {pc_norm:.4}): {source}; raise `deformation.step_equilibrium.max_iterations` (now {max_iterations}) or loosen its tolerances")]
+    #[error("pc step {step} (pc = {pc:.6e}, pc_norm = {pc_norm:.4}): {source}; raise `deformation.{}.max_iterations` (now {max_iterations}) or loosen its tolerances", criterion_key(.start))]
     Step {
         step: usize,
+        /// The step is one of the first `start_steps` (its criterion `start_equilibrium`, else
+        /// `step_equilibrium`).
+        start: bool,
         pc: f64,
         pc_norm: f64,
         max_iterations: u64,
@@ -107,6 +123,15 @@ pub enum CouplingError {
     },
     #[error(transparent)]
     Method(#[from] MethodError),
+}
+
+/// The scene key of a pc step's criterion.
+fn criterion_key(start: &bool) -> &'static str {
+    if *start {
+        "start_equilibrium"
+    } else {
+        "step_equilibrium"
+    }
 }
 
 /// One pc step of the coupled run.
@@ -204,6 +229,9 @@ pub fn coupled_drainage(
     let step_eq = params
         .step_equilibrium
         .with_default_mode(modes.step_equilibrium);
+    let start_eq = params
+        .start_equilibrium
+        .with_default_mode(EquilibriumMode::FixedChecks);
     // Isotropic stabilisation at the confining stress.
     dem.set_isotropic_stress(-params.confining_stress);
     let iso = dem
@@ -301,7 +329,9 @@ pub fn coupled_drainage(
         if force_steps.contains(&k) {
             forces.push((k, f));
         }
-        let converged = step_eq.mode == Some(EquilibriumMode::Converged);
+        let at_start = k < params.start_steps;
+        let criterion = if at_start { &start_eq } else { &step_eq };
+        let converged = criterion.mode == Some(EquilibriumMode::Converged);
         let hint = StrainHint {
             reference_increment: if k == 0 {
                 set_up_scale
@@ -313,26 +343,28 @@ pub fn coupled_drainage(
             } else {
                 None
             },
-            window: response.window(step_eq.window_response_times),
+            window: response.window(criterion.window_response_times),
         };
         let before = dem.strain()[axis];
         let t = Instant::now();
         let eq = dem
-            .run_until_equilibrium_with(&step_eq, &hint)
+            .run_until_equilibrium_with(criterion, &hint)
             .map_err(|source| {
                 let w = &drained.drainage.result.wrc[k];
                 CouplingError::Step {
                     step: k,
+                    start: at_start,
                     pc: w.pc,
                     pc_norm: w.pc_norm,
-                    max_iterations: step_eq.max_iterations,
+                    max_iterations: criterion.max_iterations,
                     source,
                 }
             })?;
         timings.dem_s += t.elapsed().as_secs_f64();
         let strain = dem.strain()[axis];
         if k > 0 {
-            response.record(strain - before, force_change, &eq);
+            // a step under `fixed-checks` measures no response time
+            response.record(strain - before, force_change, &eq, converged);
         }
         steps.push(CoupledStep {
             strain_yy: strain - strain_reference,
@@ -413,14 +445,14 @@ fn push_recent<T>(v: &mut Vec<T>, x: T) {
 }
 
 impl StepResponse {
-    fn record(&mut self, increment: f64, force_change: f64, eq: &EquilibriumReport) {
+    fn record(&mut self, increment: f64, force_change: f64, eq: &EquilibriumReport, timed: bool) {
         if eq.first_check || force_change <= 0.0 {
             return;
         }
         let increment = increment.abs();
         self.increments.push(increment);
         push_recent(&mut self.compliance, increment / force_change);
-        if increment >= 0.5 * self.typical_increment() {
+        if timed && increment >= 0.5 * self.typical_increment() {
             push_recent(&mut self.response, eq.half_response_iterations);
         }
     }

@@ -149,12 +149,68 @@ fn a_step_that_cannot_settle_fails_naming_the_step_the_pc_and_the_key() {
     assert!(left.is_empty(), "{left:?}");
 }
 
+/// The first `start_steps` pc steps run to `start_equilibrium` (here 700 iterations a check:
+/// their iteration counts are multiples of 700), the later ones to `step_equilibrium`
+/// (`converged`: samples of 10); a start step that cannot settle names the start criterion's key.
+#[test]
+fn the_first_start_steps_run_to_the_start_criterion() {
+    let (o, d) = run_coupled_exact(
+        "0.5",
+        &[
+            "deformation.start_steps=2",
+            "deformation.start_equilibrium.check_interval=700",
+        ],
+    );
+    let out = d.path().join("out");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let it = wrc_column(&out, "iterations");
+    assert!(it.len() >= 4, "{it:?}");
+    for (k, n) in it.iter().enumerate().take(2) {
+        assert!(
+            *n >= 700.0 && n % 700.0 == 0.0,
+            "start step {k}: {n} iterations"
+        );
+    }
+    // the later steps are converged runs, not checks of 700 (their first sample is at 10)
+    assert!(it[2..].iter().any(|n| n % 700.0 != 0.0), "{it:?}");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(
+        run["deformation"]["params"]["start_steps"], 2,
+        "{}",
+        run["deformation"]["params"]
+    );
+
+    let (o, d) = run_coupled_exact(
+        "0.5",
+        &[
+            "deformation.start_steps=1",
+            "deformation.start_equilibrium.unbalanced_tolerance=1e-300",
+            "deformation.start_equilibrium.check_interval=100",
+            "deformation.start_equilibrium.max_iterations=300",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("pc step 0 (pc = "), "{err}");
+    assert!(
+        err.contains("`deformation.start_equilibrium.max_iterations` (now 300)"),
+        "{err}"
+    );
+    assert!(!d.path().join("out").exists());
+}
+
 /// The strain column of `wrc.csv` in `dir`, step by step.
 fn strain_column(dir: &Path) -> Vec<f64> {
+    wrc_column(dir, "strain_yy")
+}
+
+/// Column `name` of `wrc.csv` in `dir`, step by step.
+fn wrc_column(dir: &Path, name: &str) -> Vec<f64> {
     let text = std::fs::read_to_string(dir.join("wrc.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = header.iter().position(|h| *h == "strain_yy").unwrap();
+    let col = header.iter().position(|h| *h == name).unwrap();
     lines
         .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
         .collect()
