@@ -50,6 +50,13 @@ def step_set(**kv):
 # criterion only.
 SETTLED = ["--set", "deformation.settle_iterations=20000"]
 
+
+
+def START(k):
+    """The first k pc steps run to `deformation.start_equilibrium` (the tight criterion)."""
+    return ["--set", f"deformation.start_steps={k}"]
+
+
 # name, profile, extra --set arguments, what the row is
 RUNS = [
     ("tight", "exact",
@@ -100,6 +107,16 @@ RUNS += [
      step_set(mode="converged", strain_tolerance=0.5, window_response_times=2) + SETTLED
      + ["--set", "deformation.stress_damping=0.9"],
      "converged 0.5 / 2, stressDamping 0.9, against `tight-sd0.9`"),
+    # the drainage's start: the first pc steps to the tight criterion (`start_steps`)
+    ("conv-step-start3", "exact", step_set(mode="converged") + SETTLED + START(3),
+     "converged pc steps, the first 3 to the tight criterion (`start_steps = 3`)"),
+    ("conv-step-start6", "exact", step_set(mode="converged") + SETTLED + START(6),
+     "converged pc steps, the first 6 to the tight criterion (`start_steps = 6`)"),
+    ("conv-step-start3-c1000", "exact", step_set(mode="converged") + SETTLED + START(3)
+     + ["--set", "deformation.start_equilibrium.check_interval=1000"],
+     "converged pc steps, the first 3 at 1000 a check (unbalanced < 1e-5)"),
+    ("converged-start3", "exact", START(3),
+     "the exact profile's defaults with `start_steps = 3`"),
     ("yade-profile", "yade", [], "yade profile, its default (fixed-checks)"),
     ("conv-yade-profile", "yade", step_set(mode="converged"),
      "yade profile with mode = converged"),
@@ -151,7 +168,12 @@ def metrics(a, r):
     pre = [(x, y) for x, y in zip(a, r) if y[1] >= PRE_SW]
     pnum = sum((x[2] - y[2]) ** 2 for x, y in pre)
     pden = sum(y[2] ** 2 for _, y in pre)
+    # the slope before the invasion: the mean strain increment per step from step 5 (past the
+    # start) to the reference's last pre-invasion step, against the reference's
+    last = max(k for k, y in enumerate(r) if y[1] >= PRE_SW)
+    slope = (a[last][2] - a[5][2]) / (r[last][2] - r[5][2]) - 1 if last > 5 else float("nan")
     return {
+        "slope_pre": slope,
         "l2_pre": math.sqrt(pnum / pden),
         "peak_err": abs(pa - pr) / abs(pr),
         "dpc": abs(ca - cr),
@@ -222,7 +244,7 @@ def main():
             **{f"tight_{k}": v for k, v in metrics(
                 w, read_wrc(dirs[REFERENCE[n]]) if n in REFERENCE else tight).items()},
             **{f"yade_{k}": v for k, v in (metrics(w, yade) if yade else
-                                           dict.fromkeys(["l2_pre", "peak_err", "dpc", "l2", "dsw"])).items()},
+                                           dict.fromkeys(["slope_pre", "l2_pre", "peak_err", "dpc", "l2", "dsw"])).items()},
         })
     with open(os.path.join(a.out, "quasi-static.csv"), "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -236,6 +258,9 @@ def main():
            f" pc̄ {tight[-1][0]:.3f}): every row is compared over those steps."
            if a.tight_end is not None else ""),
     ]
+    if a.reuse:
+        lines.append("Run with `--reuse`: a row whose run existed was not run again, and its wall "
+                     "time is that of the run that made it (under the load of then).")
     if yade:
         yade_it = sum(int(float(r["iterations"]))
                       for r in csv.DictReader(open(os.path.join(yade_dir, "wrc.csv"))))
@@ -251,15 +276,17 @@ def main():
         "",
         "| run | profile | step iterations | first-check steps | wall s | ε_yy at step 0 | peak ε_yy | pc̄ at peak "
         "| peak err vs tight | Δpc̄ vs tight | L2 vs tight | L2 pre-invasion vs tight "
-        "| \\|Δsw\\| vs tight | peak err vs Yade | L2 vs Yade | Yade scatter gate |",
-        "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
+        "| pre-invasion slope vs tight | \\|Δsw\\| vs tight | peak err vs Yade | L2 vs Yade "
+        "| Yade scatter gate |",
+        "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
     ]
     for r in rows:
         lines.append(
             f"| {r['what']} (`{r['name']}`) | {r['profile']} | {r['iterations']} | {r['first_check']} "
             f"| {r['wall_s']:.2f} | {r['strain0']:.2e} | {r['peak']:.4e} | {r['peak_pc_norm']:.3f} "
             f"| {r['tight_peak_err'] * 100:.2f} % | {r['tight_dpc']:.3f} | {r['tight_l2']:.3f} "
-            f"| {r['tight_l2_pre']:.4f} | {r['tight_dsw']:.4f} | {pct(r['yade_peak_err'])} "
+            f"| {r['tight_l2_pre']:.4f} | {r['tight_slope_pre'] * 100:+.1f} % "
+            f"| {r['tight_dsw']:.4f} | {pct(r['yade_peak_err'])} "
             f"| {num(r['yade_l2'])} | "
             f"{'—' if r['yade_gate'] is None else 'pass' if r['yade_gate'] else 'fail'} |")
     table = "\n".join(lines)
