@@ -83,6 +83,10 @@ if [ "${STUDY_QUICK:-0}" = 0 ]; then
   study n1000-strain-tol "n1000, coupled, converged: strain tolerance (reference as above)" $c \
     --set profile=both --set deformation.step_equilibrium.mode=converged \
     --vary deformation.step_equilibrium.strain_tolerance=0.5,0.2,0.1,0.05,0.02 --reference "$tight"
+  # the drainage's first pc steps run to the tight criterion (deformation.start_equilibrium)
+  study n1000-start "n1000, coupled, converged: pc steps run to the start criterion first (reference as above)" \
+    $c --set profile=both --set deformation.step_equilibrium.mode=converged \
+    --vary deformation.start_steps=0,1,3,6 --reference "$tight"
   if [ "${STUDY_40K_COUPLED:-0}" != 0 ]; then
     c40=scenes/coupled-bench40k.toml
     study bench40k-check "bench40k, coupled: iterations between equilibrium checks" \
