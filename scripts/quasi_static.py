@@ -26,11 +26,13 @@ import csv
 import json
 import math
 import os
+import random
 import subprocess
 import sys
 import time
 
 SCENE = "scenes/coupled-n1000.toml"
+SCENE_PACKING = "reference-data/n1000/packing.txt"  # the scene's `packing`
 YADE = "reference-data/n1000/yade-coupled"
 COMMON = ["--set", "output.plots=false", "--set", "output.vtk=false"]
 
@@ -65,6 +67,10 @@ RUNS = [
     ("tight2", "exact",
      step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + SETTLED,
      "a second tight run (2000 a check, unbalanced < 1e-5): the reference's own spread"),
+    ("tight2-perturbed", "exact",
+     step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + SETTLED,
+     "`tight2` on the packing with every centre coordinate scaled by 1 + u, |u| ≤ 1e-12: the "
+     "reference's chaos"),
     ("yade-protocol", "exact", step_set(mode="fixed-checks") + SETTLED,
      "Yade's protocol (fixed-checks, 1000 a check, unbalanced < 0.01)"),
     ("fixed-100", "exact", step_set(mode="fixed-checks", check_interval=100) + SETTLED,
@@ -126,8 +132,14 @@ RUNS += [
 # rows measured against another reference than the table's (their set-up differs)
 REFERENCE = {"conv-sd0.9": "tight-sd0.9", "conv-sd0.9-t0.5-w2": "tight-sd0.9"}
 
+# rows run on a perturbed copy of the packing: the seed of the perturbation (each centre
+# coordinate x becomes x·(1 + u), u uniform in [−1e-12, 1e-12]; radii and comments unchanged)
+PERTURBED = {"tight2-perturbed": 12}
+
 # --tight-end: the reference runs the schedule up to this end only, and every row is compared
-# over the reference's steps (a row's first steps are the same bits whatever the schedule's end)
+# over the reference's steps (a row's first steps are the same bits whatever the schedule's
+# end); so do the other tight rows (`tight`, `tight2`, `tight2-perturbed`: their cost is the
+# reference's)
 SHORT_REFERENCE = False
 
 # the steps before the invasion (reference sw ≥ this): the strain curve is reproducible there,
@@ -182,12 +194,33 @@ def metrics(a, r):
     }
 
 
+def perturbed_packing(packing, seed, path):
+    """`packing` with each centre coordinate scaled by 1 + u, u uniform in [−1e-12, 1e-12]
+    (Python's `random`, seeded), written to `path`."""
+    rng = random.Random(seed)
+    with open(packing) as f, open(path, "w") as out:
+        out.write(f"# {packing} with each centre coordinate x scaled by 1 + u, u uniform in "
+                  f"[-1e-12, 1e-12] (scripts/quasi_static.py, seed {seed})\n")
+        for line in f:
+            t = line.strip()
+            if not t or t.startswith("#"):
+                out.write(line)
+                continue
+            x, y, z, r = (float(v) for v in t.split())
+            x, y, z = (v * (1 + rng.uniform(-1e-12, 1e-12)) for v in (x, y, z))
+            out.write(f"{x!r} {y!r} {z!r} {r!r}\n")
+
+
 def run(binary, out, name, profile, extra, reuse, packing, end=None):
     d = os.path.join(out, name)
     if end is not None:
         extra = [*extra, "--set", f"schedule.end={end}"]
     if reuse and os.path.exists(os.path.join(d, "run.json")):
         return d
+    if name in PERTURBED:
+        path = os.path.join(out, f"{name}-packing.txt")
+        perturbed_packing(packing or SCENE_PACKING, PERTURBED[name], path)
+        packing = path
     where = ["--set", f"packing={json.dumps(os.path.abspath(packing))}"] if packing else []
     cmd = [binary, "run", SCENE, "--set", f"profile={profile}", *COMMON, *where, *extra, "--out", d]
     print("+", " ".join(cmd), file=sys.stderr, flush=True)
@@ -223,7 +256,8 @@ def main():
     global SHORT_REFERENCE
     SHORT_REFERENCE = a.tight_end is not None
     dirs = {n: run(a.bin, a.out, n, p, x, a.reuse, a.packing,
-                   a.tight_end if n == a.tight else None) for n, p, x, _ in runs}
+                   a.tight_end if n == a.tight or n.startswith("tight") else None)
+            for n, p, x, _ in runs}
     tight = read_wrc(dirs[a.tight])
     yade = read_wrc(yade_dir) if yade_dir else None
     rows = []
