@@ -40,6 +40,8 @@ README_KNOBS = {
     "deformation.step_equilibrium.check_interval",
     "deformation.step_equilibrium.unbalanced_tolerance",
     "deformation.step_equilibrium.strain_tolerance",
+    "deformation.step_equilibrium.mode",
+    "deformation.start_steps",
 }
 
 
@@ -62,7 +64,10 @@ def advice(name, title):
     reference's; for a named switch, how far each other value moves the WRC (and the strain)
     from the reference."""
     lines = []
-    rs = [r for r in rows(name) if r["status"] == "ok" and r["knob"] != "reference"]
+    every = [r for r in rows(name) if r["status"] == "ok"]
+    rs = [r for r in every if r["knob"] != "reference"]
+    # a study run with --reference: its reference is a row of its own (knob "reference")
+    external = [r for r in every if r["knob"] == "reference"]
     if not rs or any(r["knob"].startswith("pack.") for r in rs):
         return lines
     coupled = any(r["dem_iterations"] for r in rs)
@@ -71,8 +76,13 @@ def advice(name, title):
         mine = [r for r in rs if r["profile"] == profile]
         ref = [r for r in mine if r["reference"] == "true"]
         if not ref:
+            ref = [r for r in external if r["profile"] == profile]
+        if not ref:
             continue
         ref = ref[0]
+        # how the reference is named in the advice: its value of the knob, or its settings
+        ref_name = (f"`{ref['value']}`" if ref["knob"] != "reference"
+                    else f"the reference (`{ref['value']}`)")
         cost = lambda r: f"{num(r['wall_s']):.2f} s" + (
             f", {int(num(r['dem_iterations'])):,} DEM iterations" if r["dem_iterations"] else ""
         )
@@ -109,7 +119,7 @@ def advice(name, title):
                 lines.append(
                     head + f"for {ask}, `{best['knob']} = {best['value']}` is enough "
                     f"({metric} {num(best[metric]):.2g}; {cost(best)}, against {cost(ref)} "
-                    f"for `{ref['value']}`)."
+                    f"for {ref_name})."
                 )
         else:
             for r in mine:
@@ -119,7 +129,7 @@ def advice(name, title):
                 if coupled and num(r.get("peak_strain_rel")) is not None:
                     moved += f" and the peak ε_yy by {100 * num(r['peak_strain_rel']):.2g} %"
                 lines.append(
-                    head + f"`{r['knob']} = {r['value']}` instead of `{ref['value']}` {moved}; "
+                    head + f"`{r['knob']} = {r['value']}` instead of {ref_name} {moved}; "
                     f"{cost(r)} against {cost(ref)}."
                 )
     return lines
