@@ -135,7 +135,7 @@ quasi-static: build
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static --doc docs/quasi-static.md
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
 	  --packing reference-data/n5000/packing.txt --tag n5000 \
-	  --only tight yade-protocol fixed-100 converged conv-step conv-t0.3-w2 conv-t0.5-w2 \
+	  --only tight tight2 tight2-perturbed yade-protocol fixed-100 converged conv-step conv-t0.3-w2 conv-t0.5-w2 \
 	  conv-step-start3 conv-step-start6 conv-step-start3-c1000 converged-start3 yade-profile conv-yade-profile
 
 # the seed's own test (docs/seed-40k.md): scenes/seed-40k.toml, both profiles, coupled and rigid

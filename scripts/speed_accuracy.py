@@ -40,7 +40,6 @@ README_KNOBS = {
     "deformation.step_equilibrium.check_interval",
     "deformation.step_equilibrium.unbalanced_tolerance",
     "deformation.step_equilibrium.strain_tolerance",
-    "deformation.step_equilibrium.mode",
     "deformation.start_steps",
 }
 
@@ -81,8 +80,7 @@ def advice(name, title):
             continue
         ref = ref[0]
         # how the reference is named in the advice: its value of the knob, or its settings
-        ref_name = (f"`{ref['value']}`" if ref["knob"] != "reference"
-                    else f"the reference (`{ref['value']}`)")
+        ref_name = f"`{ref['value']}`" if ref["knob"] != "reference" else "the study's reference"
         cost = lambda r: f"{num(r['wall_s']):.2f} s" + (
             f", {int(num(r['dem_iterations'])):,} DEM iterations" if r["dem_iterations"] else ""
         )
