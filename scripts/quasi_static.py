@@ -113,6 +113,10 @@ RUNS += [
      step_set(mode="converged", strain_tolerance=0.5, window_response_times=2) + SETTLED
      + ["--set", "deformation.stress_damping=0.9"],
      "converged 0.5 / 2, stressDamping 0.9, against `tight-sd0.9`"),
+    # the same servo against the table's own reference (bench40k: no tight-sd0.9 there)
+    ("conv-step-sd0.9", "exact", step_set(mode="converged") + SETTLED
+     + ["--set", "deformation.stress_damping=0.9"],
+     "converged pc steps, default tolerances, stressDamping 0.9 (its set-up too)"),
     # the drainage's start: the first pc steps to the tight criterion (`start_steps`)
     ("conv-step-start3", "exact", step_set(mode="converged") + SETTLED + START(3),
      "converged pc steps, the first 3 to the tight criterion (`start_steps = 3`)"),
