@@ -69,7 +69,7 @@ RUNS = [
      "a second tight run (2000 a check, unbalanced < 1e-5): the reference's own spread"),
     ("tight2-perturbed", "exact",
      step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + SETTLED,
-     "`tight2` on the packing with every centre coordinate scaled by 1 + u, |u| ≤ 1e-12: the "
+     "`tight2` on the packing with every centre coordinate scaled by 1 + u, u within ±1e-12: the "
      "reference's chaos"),
     ("yade-protocol", "exact", step_set(mode="fixed-checks") + SETTLED,
      "Yade's protocol (fixed-checks, 1000 a check, unbalanced < 0.01)"),
