@@ -16,7 +16,9 @@
 #   make fuzz       the packing, scene and network readers fuzzed, 1e6 inputs each (FUZZ_CASES
 #                   per generator, two generators per parser; ~200 s of CPU)
 #   make quasi-static  the coupled n1000 drainage under each DEM equilibrium criterion against a
-#                   tight reference and Yade's run: the table of docs/quasi-static.md (~10 min)
+#                   tight reference and Yade's run, and the n5000 rows: the tables of
+#                   docs/quasi-static.md (~70 min: the wall columns of its n1000 and n5000 tables
+#                   add up to 15 and 52 min; --reuse in scripts/quasi_static.py keeps made runs)
 #   make seed-40k   the seed's 40k-sphere test (scenes/seed-40k.toml), both profiles, coupled and
 #                   rigid, beside the paper's figures: docs/seed-40k.md (~15 min)
 #   make study      every knob's cost and error (twophase study): docs/speed-accuracy.md and the
@@ -137,6 +139,15 @@ quasi-static: build
 	  --packing reference-data/n5000/packing.txt --tag n5000 \
 	  --only tight tight2 tight2-perturbed yade-protocol fixed-100 converged conv-step conv-t0.3-w2 conv-t0.5-w2 \
 	  conv-step-start3 conv-step-start6 conv-step-start3-c1000 converged-start3 yade-profile conv-yade-profile
+	# the same runs against the second tight reference (docs/quasi-static.md, "How far apart ...")
+	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static --doc docs/quasi-static.md \
+	  --reuse --tag n1000-tight2 --tight tight2 \
+	  --only tight tight2-perturbed yade-protocol fixed-100 converged conv-step conv-t0.3-w2 conv-t0.5-w2 \
+	  conv-step-start3 converged-start3
+	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
+	  --reuse --packing reference-data/n5000/packing.txt --tag n5000-tight2 --tight tight2 \
+	  --only tight tight2-perturbed yade-protocol fixed-100 converged conv-step conv-t0.3-w2 conv-t0.5-w2 \
+	  conv-step-start3 converged-start3
 
 # the seed's own test (docs/seed-40k.md): scenes/seed-40k.toml, both profiles, coupled and rigid
 seed-40k: build
