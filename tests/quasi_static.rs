@@ -89,6 +89,32 @@ fn an_elastic_column_reaches_its_static_strain_within_the_tolerance() {
 }
 
 #[test]
+fn the_extrapolated_tail_stops_no_earlier_and_no_farther_from_the_static_strain() {
+    let exact = static_strain();
+    for tol in [0.3, 0.1, 0.03, 0.01] {
+        let run = |extrapolate: bool| {
+            let mut dem = column();
+            let eq = Equilibrium {
+                extrapolate,
+                ..converged(tol)
+            };
+            let rep = dem.run_until_equilibrium(&eq).unwrap();
+            (((dem.strain()[1] - exact) / exact).abs(), rep)
+        };
+        let ((plain, p), (tail, t)) = (run(false), run(true));
+        // the extra test can only delay the stop; the same trajectory up to it
+        assert!(
+            t.iterations >= p.iterations,
+            "tolerance {tol}: {p:?} vs {t:?}"
+        );
+        assert!(tail <= tol + 1e-3, "tolerance {tol}: error {tail:e}, {t:?}");
+        if t.iterations == p.iterations {
+            assert_eq!(tail, plain, "tolerance {tol}");
+        }
+    }
+}
+
+#[test]
 fn fixed_checks_stops_at_the_check_interval() {
     let mut dem = column();
     let eq = Equilibrium::fixed_checks(1e-3, Some(1e-3), 500, 2_000_000);

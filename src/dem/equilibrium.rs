@@ -16,7 +16,10 @@
 //!   strain change since the start, or the caller's reference when that is larger (a run that
 //!   barely moves the box is judged on the caller's strain scale, not on its own). A caller
 //!   that predicts the run's strain change may let a run whose predicted change is below the
-//!   tolerance stop at its first check (two samples).
+//!   tolerance stop at its first check (two samples). With `extrapolate`, the strain's
+//!   remaining motion, extrapolated as an exponential tail from the window's two halves
+//!   ([`tail_motion`]), must be within the tolerance too: a slow creep passes the window's
+//!   test long before it has arrived.
 //!
 //! This module owns the criteria; it drives the engine through [`Dem::run`] and reads only
 //! what a script could (strain, stresses, unbalanced force).
@@ -178,7 +181,9 @@ impl Dem {
             }
             let tolerance = eq.strain_tolerance * increment.max(hint.reference_increment);
             let first_check = sample == 2 && first_check_allowed;
-            let settled = sample >= min_samples && motion <= tolerance;
+            let settled = sample >= min_samples
+                && motion <= tolerance
+                && (!eq.extrapolate || tail_motion(&history, from) <= tolerance);
             let strain_ok = settled || first_check;
             let stress_error = self.stress_error();
             let stress_ok = eq.stress_tolerance.is_none_or(|t| stress_error < t);
@@ -217,6 +222,42 @@ impl Dem {
             }
         }
     }
+}
+
+/// The largest ratio of the strain change over the second half of the window to that over
+/// the first that [`tail_motion`] trusts as a decay (a tail of at most 49 half-windows): a
+/// ratio at or above it (a strain at rest, whose changes are rounding, or a drift that is not
+/// decaying) counts as this slow a decay, so a strain moving by less than 1/49 of the
+/// tolerance over the last half-window passes whatever its trend.
+const MAX_TAIL_RATIO: f64 = 0.98;
+
+/// How far the strain is still to move, extrapolated from the window `history[from..]`: per
+/// axis, the changes d₁ and d₂ over the window's two halves (equal spans, the later ending at
+/// the last sample) are taken as two terms of a geometric series, the rest of which is
+/// |d₂|·q/(1 − q) with q = d₂/d₁ (an exponential approach to rest: Aitken's Δ² estimate of
+/// the distance to the limit). Changes of opposite signs (an oscillation, whose amplitude the
+/// window's range already bounds) or a flat half give 0. The largest axis's.
+pub(crate) fn tail_motion(history: &[[f64; 3]], from: u64) -> f64 {
+    let last = history.len() - 1;
+    let half = (last - (from as usize).min(last)) / 2;
+    if half == 0 {
+        return 0.0;
+    }
+    let (a, b, c) = (
+        &history[last - 2 * half],
+        &history[last - half],
+        &history[last],
+    );
+    (0..3)
+        .map(|k| {
+            let (d1, d2) = (b[k] - a[k], c[k] - b[k]);
+            if d1 * d2 <= 0.0 {
+                return 0.0;
+            }
+            let q = (d2 / d1).min(MAX_TAIL_RATIO);
+            d2.abs() * q / (1.0 - q)
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Samples after which every sample of `history` stays within `tolerance` of the last one
@@ -288,6 +329,50 @@ impl WindowRange {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tail_motion_is_the_rest_of_a_geometric_approach() {
+        // e_k = 1 − q^k: the change over the last half-window is (1 − q^h)·q^(k−h), the rest
+        // q^k; the estimate is exact for such a series
+        for (q, h) in [(0.9f64, 4usize), (0.5, 3), (0.99, 10)] {
+            let n = 40;
+            let history: Vec<[f64; 3]> = (0..=n)
+                .map(|k| {
+                    let e = 1.0 - q.powi(k as i32);
+                    [e, -2.0 * e, 0.0]
+                })
+                .collect();
+            let from = (n - 2 * h) as u64;
+            let rest = 2.0 * q.powi(n as i32);
+            let ratio = q.powi(h as i32);
+            let got = tail_motion(&history, from);
+            if ratio <= MAX_TAIL_RATIO {
+                assert!(
+                    (got - rest).abs() <= 1e-9 * rest,
+                    "q {q}: {got:e} vs {rest:e}"
+                );
+            } else {
+                // slower than the longest tail trusted: capped
+                assert!(got < rest, "q {q}: {got:e} vs {rest:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn tail_motion_is_zero_for_oscillations_and_rest_and_capped_for_drifts() {
+        let osc: Vec<[f64; 3]> = (0..20)
+            .map(|k| [if k % 8 < 4 { 1.0 } else { -1.0 }; 3])
+            .collect();
+        assert_eq!(tail_motion(&osc, 12), 0.0);
+        assert_eq!(tail_motion(&vec![[3.0; 3]; 20], 10), 0.0);
+        // a drift at a constant rate: taken as the slowest trusted tail, 49 half-windows
+        let drift: Vec<[f64; 3]> = (0..20).map(|k| [k as f64, 0.0, 0.0]).collect();
+        let got = tail_motion(&drift, 9);
+        let want = 5.0 * MAX_TAIL_RATIO / (1.0 - MAX_TAIL_RATIO);
+        assert!((got - want).abs() < 1e-9 * want, "{got} vs {want}");
+        // a window of one sample has no halves
+        assert_eq!(tail_motion(&drift, 19), 0.0);
+    }
 
     #[test]
     fn window_range_follows_a_moving_window() {

@@ -169,6 +169,12 @@ pub struct Equilibrium {
     /// of over the last half of the run (0: always the last half).
     #[serde(default = "default_window_response_times")]
     pub window_response_times: f64,
+    /// `converged`: also require the strain's remaining motion, extrapolated as a geometric
+    /// (exponential) tail from the window's two halves, within the tolerance: a strain still
+    /// creeping slowly toward its rest value moves little over one window but far in all
+    /// (`tail_motion` in `src/dem/equilibrium.rs`; measured in `docs/quasi-static.md`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub extrapolate: bool,
 }
 
 /// The default `strain_tolerance` (see `docs/quasi-static.md` for the measurement).
@@ -203,6 +209,7 @@ impl Default for Equilibrium {
             sample_interval: DEFAULT_SAMPLE_INTERVAL,
             first_check_stop: true,
             window_response_times: DEFAULT_WINDOW_RESPONSE_TIMES,
+            extrapolate: false,
         }
     }
 }
