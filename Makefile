@@ -133,6 +133,10 @@ bench: build deps-yade
 	if [ "$${STUDY_BENCH:-1}" != 0 ]; then scripts/bench_study.sh $(BIN); fi
 	python3 scripts/bench_report.py target/bench target/criterion
 
+LEVERS := tight2 converged conv-step conv-step-x converged-x conv-t0.5-x conv-t1-x conv-step-dt1 \
+  converged-dt1 converged-x-dt1 conv-t0.2-w1-damping0.2 conv-t0.2-w1-damping0.7 \
+  conv-t0.2-w1-density-scaling converged-ds conv-ds-t0.25 conv-ds-t0.3 conv-ds-t0.5-x
+
 quasi-static: build
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static --doc docs/quasi-static.md
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
@@ -148,6 +152,16 @@ quasi-static: build
 	  --reuse --packing reference-data/n5000/packing.txt --tag n5000-tight2 --tight tight2 \
 	  --only tight tight2-perturbed yade-protocol fixed-100 converged conv-step conv-t0.3-w2 conv-t0.5-w2 \
 	  conv-step-start3 converged-start3
+	# more levers against tight2: the tail extrapolated, the time step, damping, density scaling
+	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static --doc docs/quasi-static.md \
+	  --reuse --tag n1000-levers --tight tight2 --only $(LEVERS)
+	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
+	  --reuse --packing reference-data/n5000/packing.txt --tag n5000-levers --tight tight2 --only $(LEVERS)
+	python3 scripts/response_times.py target/quasi-static/converged target/quasi-static/conv-step \
+	  target/quasi-static-n5000/converged target/quasi-static-n5000/conv-step \
+	  target/quasi-static-bench40k/converged target/quasi-static-bench40k/conv-step \
+	  target/quasi-static-bench40k/conv-step-dt1 target/quasi-static-bench40k/conv-t0.2-w1-density-scaling \
+	  target/quasi-static-bench40k/conv-ds-t0.25 --doc docs/quasi-static.md
 
 # the seed's own test (docs/seed-40k.md): scenes/seed-40k.toml, both profiles, coupled and rigid
 seed-40k: build

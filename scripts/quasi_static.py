@@ -127,6 +127,45 @@ RUNS += [
      "converged pc steps, the first 3 at 1000 a check (unbalanced < 1e-5)"),
     ("converged-start3", "exact", START(3),
      "the exact profile's defaults with `start_steps = 3`"),
+    # the strain's remaining motion extrapolated from the window's halves (`extrapolate`)
+    ("conv-step-x", "exact", step_set(mode="converged", extrapolate="true") + SETTLED,
+     "converged pc steps, default tolerances, the tail extrapolated (`extrapolate = true`)"),
+    ("conv-t0.5-x", "exact",
+     step_set(mode="converged", strain_tolerance=0.5, extrapolate="true") + SETTLED,
+     "converged, strain_tolerance 0.5, the tail extrapolated"),
+    ("conv-t1-x", "exact",
+     step_set(mode="converged", strain_tolerance=1, extrapolate="true") + SETTLED,
+     "converged, strain_tolerance 1, the tail extrapolated"),
+    ("converged-x", "exact", step_set(extrapolate="true"),
+     "the exact profile's defaults with the tail extrapolated"),
+    # a larger time step: the safety factor on the global-stiffness estimate at its bound
+    # (1: the step the stiffest body's contacts allow; its set-up too)
+    ("conv-step-dt1", "exact", step_set(mode="converged") + SETTLED
+     + ["--set", "deformation.dem.timestep_safety=1"],
+     "converged pc steps, default tolerances, time-step safety 1 (not 0.8; its set-up too)"),
+    ("converged-dt1", "exact", ["--set", "deformation.dem.timestep_safety=1"],
+     "the exact profile's defaults with time-step safety 1 (not 0.8)"),
+    ("converged-x-dt1", "exact", step_set(extrapolate="true")
+     + ["--set", "deformation.dem.timestep_safety=1"],
+     "the exact profile's defaults, the tail extrapolated, time-step safety 1"),
+    ("converged-ds", "exact", ["--set", "deformation.dem.density_scaling=true"],
+     "the exact profile's defaults with density scaling (its set-up too)"),
+    # not in the Makefile's LEVERS: on bench40k it had not finished after 29 min (killed on
+    # 2026-12-24; the other rows there took 1–3 min)
+    ("conv-step-ds-dt1", "exact", step_set(mode="converged") + SETTLED
+     + ["--set", "deformation.dem.density_scaling=true",
+        "--set", "deformation.dem.timestep_safety=1"],
+     "converged pc steps, density scaling and time-step safety 1"),
+    ("conv-ds-t0.25", "exact", step_set(mode="converged", strain_tolerance=0.25) + SETTLED
+     + ["--set", "deformation.dem.density_scaling=true"],
+     "converged, strain_tolerance 0.25, density scaling"),
+    ("conv-ds-t0.3", "exact", step_set(mode="converged", strain_tolerance=0.3) + SETTLED
+     + ["--set", "deformation.dem.density_scaling=true"],
+     "converged, strain_tolerance 0.3, density scaling"),
+    ("conv-ds-t0.5-x", "exact",
+     step_set(mode="converged", strain_tolerance=0.5, extrapolate="true") + SETTLED
+     + ["--set", "deformation.dem.density_scaling=true"],
+     "converged, strain_tolerance 0.5, the tail extrapolated, density scaling"),
     ("yade-profile", "yade", [], "yade profile, its default (fixed-checks)"),
     ("conv-yade-profile", "yade", step_set(mode="converged"),
      "yade profile with mode = converged"),
