@@ -137,6 +137,9 @@ LEVERS := tight2 converged conv-step conv-step-x converged-x conv-t0.5-x conv-t1
   converged-dt1 converged-x-dt1 conv-t0.2-w1-damping0.2 conv-t0.2-w1-damping0.7 \
   conv-t0.2-w1-density-scaling converged-ds conv-ds-t0.25 conv-ds-t0.3 conv-ds-t0.5-x
 
+DS_ROWS := tight2 tight2-ds conv-t0.2-w1-density-scaling converged-ds conv-ds-t0.25 conv-ds-t0.3 \
+  conv-ds-t0.5-x
+
 quasi-static: build
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static --doc docs/quasi-static.md
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
@@ -157,6 +160,8 @@ quasi-static: build
 	  --reuse --tag n1000-levers --tight tight2 --only $(LEVERS)
 	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
 	  --reuse --packing reference-data/n5000/packing.txt --tag n5000-levers --tight tight2 --only $(LEVERS)
+	python3 scripts/quasi_static.py --bin $(BIN) --out target/quasi-static-n5000 --doc docs/quasi-static.md \
+	  --reuse --packing reference-data/n5000/packing.txt --tag n5000-ds --tight tight2-ds --only $(DS_ROWS)
 	python3 scripts/response_times.py target/quasi-static/converged target/quasi-static/conv-step \
 	  target/quasi-static-n5000/converged target/quasi-static-n5000/conv-step \
 	  target/quasi-static-bench40k/converged target/quasi-static-bench40k/conv-step \

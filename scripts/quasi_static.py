@@ -71,6 +71,10 @@ RUNS = [
      step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + SETTLED,
      "`tight2` on the packing with every centre coordinate scaled by 1 + u, u within ±1e-12: the "
      "reference's chaos"),
+    ("tight2-ds", "exact",
+     step_set(mode="fixed-checks", check_interval=2000, unbalanced_tolerance=1e-5) + SETTLED
+     + ["--set", "deformation.dem.density_scaling=true"],
+     "`tight2` with density scaling (its set-up too): the density-scaled rows' own reference"),
     ("yade-protocol", "exact", step_set(mode="fixed-checks") + SETTLED,
      "Yade's protocol (fixed-checks, 1000 a check, unbalanced < 0.01)"),
     ("fixed-100", "exact", step_set(mode="fixed-checks", check_interval=100) + SETTLED,
