@@ -18,7 +18,9 @@
 #   make quasi-static  the coupled n1000 drainage under each DEM equilibrium criterion against a
 #                   tight reference and Yade's run, and the n5000 rows: the tables of
 #                   docs/quasi-static.md (~70 min: the wall columns of its n1000 and n5000 tables
-#                   add up to 15 and 52 min; --reuse in scripts/quasi_static.py keeps made runs)
+#                   add up to 15 and 52 min; the levers and density-scaling tables add ~6 min on
+#                   the 2026-12-24 machine, 3.5x faster; --reuse in scripts/quasi_static.py keeps
+#                   made runs)
 #   make seed-40k   the seed's 40k-sphere test (scenes/seed-40k.toml), both profiles, coupled and
 #                   rigid, beside the paper's figures: docs/seed-40k.md (~15 min)
 #   make study      every knob's cost and error (twophase study): docs/speed-accuracy.md and the
