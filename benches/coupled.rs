@@ -8,8 +8,10 @@
 //!
 //! Then one timed run of the same protocol on the 40k-sphere packing
 //! (`scenes/coupled-bench40k.toml`; the issue's limit is 5 min, Yade is not run there: its
-//! 150 steps of 1000+ iterations would take hours), written to `target/bench/rows-coupled.txt`
-//! for `scripts/bench_report.py`. `COUPLED_BENCH_40K=0` skips it.
+//! 150 steps of 1000+ iterations would take hours) and one of the exact profile's converged
+//! pc steps on it (issue 16's 30 s), with both runs' pc-step iterations, written to
+//! `target/bench/rows-coupled.txt` for `scripts/bench_report.py`. `COUPLED_BENCH_40K=0`
+//! skips them.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
@@ -52,29 +54,62 @@ fn bench_coupled(c: &mut Criterion) {
     if std::env::var("COUPLED_BENCH_40K").is_ok_and(|v| v == "0") {
         return;
     }
-    let mut big = Scene::from_file(&root.join("scenes/coupled-bench40k.toml")).expect("scene");
-    if !big.packing.exists() {
-        eprintln!("skipping the 40k run: {} not found", big.packing.display());
-        return;
+    let scene40k = root.join("scenes/coupled-bench40k.toml");
+    // Yade's protocol (the scene's yade profile), then the exact profile's converged pc steps
+    // (issue 16: target 30 s) on the same packing, one timed run each
+    let mut rows = String::new();
+    let mut protocol_iterations = None;
+    for (label, overrides) in [
+        (
+            "coupled drainage, N=40k, 150 steps (one run; limit 300 s)",
+            vec![],
+        ),
+        (
+            "  the same, exact profile, converged steps (target 30 s)",
+            vec!["profile=exact".parse().expect("override")],
+        ),
+    ] {
+        let mut big = Scene::from_file_with(&scene40k, &overrides).expect("scene");
+        if !big.packing.exists() {
+            eprintln!("skipping the 40k run: {} not found", big.packing.display());
+            return;
+        }
+        big.output.plots = false;
+        big.output.vtk = false;
+        big.output.pore_states = false;
+        let t = Instant::now();
+        twophase::pipeline::run_scene(&big, None, out.path()).expect("coupled 40k run");
+        let total = t.elapsed().as_secs_f64();
+        let iterations = step_iterations(out.path());
+        let ratio = match (protocol_iterations, iterations) {
+            (Some(p), Some(i)) if i > 0 => format!(", {:.1}x fewer", p as f64 / i as f64),
+            _ => String::new(),
+        };
+        protocol_iterations = protocol_iterations.or(iterations);
+        rows += &format!(
+            "{:<62} {:>12} {:>12} {:>9}\n",
+            label,
+            format!("{total:.1} s"),
+            "—",
+            "—"
+        );
+        if let Some(i) = iterations {
+            rows += &format!("      pc-step DEM iterations: {i}{ratio}\n");
+        }
     }
-    big.output.plots = false;
-    big.output.vtk = false;
-    big.output.pore_states = false;
-    let t = Instant::now();
-    twophase::pipeline::run_scene(&big, None, out.path()).expect("coupled 40k run");
-    let total = t.elapsed().as_secs_f64();
-    let row = format!(
-        "{:<62} {:>12} {:>12} {:>9}\n",
-        "coupled drainage, N=40k, 150 steps (one run; limit 300 s)",
-        format!("{total:.1} s"),
-        "—",
-        "—"
-    );
-    print!("{row}");
+    print!("{rows}");
     let dir = root.join("target/bench");
     if std::fs::create_dir_all(&dir).is_ok() {
-        let _ = std::fs::write(dir.join("rows-coupled.txt"), row);
+        let _ = std::fs::write(dir.join("rows-coupled.txt"), rows);
     }
+}
+
+/// The pc steps' DEM iterations of the run in `dir` (run.json
+/// `deformation.equilibrium.steps.iterations`).
+fn step_iterations(dir: &Path) -> Option<u64> {
+    let text = std::fs::read_to_string(dir.join("run.json")).ok()?;
+    let run: serde_json::Value = serde_json::from_str(&text).ok()?;
+    run["deformation"]["equilibrium"]["steps"]["iterations"].as_u64()
 }
 
 criterion_group!(benches, bench_coupled);

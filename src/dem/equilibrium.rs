@@ -334,7 +334,7 @@ mod tests {
     fn tail_motion_is_the_rest_of_a_geometric_approach() {
         // e_k = 1 − q^k: the change over the last half-window is (1 − q^h)·q^(k−h), the rest
         // q^k; the estimate is exact for such a series
-        for (q, h) in [(0.9f64, 4usize), (0.5, 3), (0.99, 10)] {
+        for (q, h) in [(0.9f64, 4usize), (0.5, 3), (0.99, 10), (0.999, 10)] {
             let n = 40;
             let history: Vec<[f64; 3]> = (0..=n)
                 .map(|k| {
