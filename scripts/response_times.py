@@ -26,21 +26,12 @@ import sys
 YADE_PROTOCOL = 150_000  # 150 pc steps of 1000 iterations
 
 
-def per_step(run):
-    def find(o):
-        if isinstance(o, dict):
-            if "per_step" in o:
-                return o
-            for v in o.values():
-                r = find(v)
-                if r is not None:
-                    return r
-        return None
-
-    found = find(run)
-    if found is None:
-        raise SystemExit("run.json has no per_step record (not a coupled converged run)")
-    return found
+def equilibrium(run, d):
+    """run.json `deformation.equilibrium` (the coupled runs' record)."""
+    eq = (run.get("deformation") or {}).get("equilibrium")
+    if not eq or "per_step" not in eq:
+        raise SystemExit(f"{d}: run.json has no deformation.equilibrium.per_step (not a coupled run)")
+    return eq
 
 
 def height_in_diameters(packing, diameter):
@@ -58,8 +49,10 @@ def height_in_diameters(packing, diameter):
 def row(d):
     with open(f"{d}/run.json") as f:
         run = json.load(f)
-    eq = per_step(run)
+    eq = equilibrium(run, d)
     ps = eq["per_step"]
+    if not run["normalisation"]["length_is"].startswith("number-mean"):
+        raise SystemExit(f"{d}: pc̄ is not normalised by the number-mean diameter")
     criterion = eq.get("steps", {}).get("criterion", {})
     if criterion.get("mode") != "converged":
         raise SystemExit(f"{d}: the pc steps are not `converged`")
